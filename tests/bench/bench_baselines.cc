@@ -10,6 +10,7 @@
 #include "solvers/h2.h"
 #include "solvers/h2f.h"
 #include "solvers/h3f12.h"
+#include "solvers/h3lf.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
 #include "solvers/h6l12.h"
@@ -170,6 +171,12 @@ void BenchH5l(benchmark::State& state) {
   });
 }
 
+void BenchH3lf(benchmark::State& state) {
+  RunMinimal(state, DistortedProblems(), [](const SyntheticPair& p, StitchModels* out) {
+    return h3lf(p.prior.distortion_scale_px, p.x1.data(), p.x2.data(), out);
+  });
+}
+
 void BenchH6l12(benchmark::State& state) {
   RunMinimal(state, DistortedProblems(), [](const SyntheticPair& p, StitchModels* out) {
     return h6l12(p.prior.distortion_scale_px, p.prior.Scale2(), p.x1.data(), p.x2.data(), 6, out);
@@ -192,6 +199,7 @@ BENCHMARK(BenchH2)->Name("h2");
 BENCHMARK(BenchH2f)->Name("h2f");
 BENCHMARK(BenchH3f12)->Name("h3f12");
 BENCHMARK(BenchH5l)->Name("h5l");
+BENCHMARK(BenchH3lf)->Name("h3lf");
 BENCHMARK(BenchH6l12)->Name("h6l12");
 BENCHMARK(BenchH6l12LeastSquares200)->Name("h6l12_least_squares_200");
 
@@ -210,6 +218,7 @@ int main(int argc, char** argv) {
        {"h2f", 6000, "paper 6,000 (Sec. 4.3)"},
        {"h3f12", 0, "paper: in its supplement only"},
        {"h5l", 40000, "paper 40,000 (Sec. 4.3)"},
+       {"h3lf", 80000, "paper 80,000 (Sec. 4.3)"},
        {"h6l12", 0, "paper: in its supplement only"},
        {"h6l12_least_squares_200", 0, "non-minimal refinement, 200 points"}});
 }
