@@ -3,13 +3,19 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "solvers/gravity.h"
 #include "solvers/h1_gravity.h"
 #include "solvers/h1f_gravity.h"
 #include "solvers/h1l_gravity.h"
+#include "solvers/h2.h"
+#include "solvers/h2f.h"
 #include "solvers/h2f12_gravity.h"
 #include "solvers/h2lf_gravity.h"
+#include "solvers/h3f12.h"
 #include "solvers/h3l12f12_gravity.h"
 #include "solvers/h4.h"
+#include "solvers/h5l.h"
+#include "solvers/h6l12.h"
 
 namespace plumb::robust {
 
@@ -19,7 +25,8 @@ PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraMod
       camera_(camera),
       minimal_camera_(minimal_camera),
       use_gravity_(use_gravity && data.has_gravity),
-      graph_(graph) {
+      graph_(graph),
+      columns_(ToColumns(data.x1, data.x2)) {
   gravity_.R1_align = data.R1_align;
   gravity_.R2_align = data.R2_align;
   gravity_.focal1_px = data.known_focal1_px;
@@ -28,8 +35,39 @@ PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraMod
   gravity_.distortion_scale2_px = data.scales.s2;
 }
 
+PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
+  switch (minimal_camera_) {
+    case CameraModel::kCalibrated:
+      return data_.known_focal1_px > 0 ? Baseline::kH2 : Baseline::kH4;
+    case CameraModel::kFocal:
+      return Baseline::kH2f;
+    case CameraModel::kVaryingFocal:
+      return Baseline::kH3f12;
+    case CameraModel::kDistortion:
+    case CameraModel::kFocalDistortion:
+      return Baseline::kH5l;
+    case CameraModel::kVarying:
+      return Baseline::kH6l12;
+  }
+  return Baseline::kH4;
+}
+
 int PairEstimator::SampleSize() const {
-  if (!use_gravity_) return 4;
+  if (!use_gravity_) {
+    switch (NonGravitySolver()) {
+      case Baseline::kH2:
+      case Baseline::kH2f:
+        return 2;
+      case Baseline::kH3f12:
+        return 3;
+      case Baseline::kH5l:
+        return 5;
+      case Baseline::kH6l12:
+        return 6;
+      case Baseline::kH4:
+        return 4;
+    }
+  }
   switch (minimal_camera_) {
     case CameraModel::kCalibrated:
     case CameraModel::kFocal:
@@ -45,7 +83,22 @@ int PairEstimator::SampleSize() const {
 }
 
 const char* PairEstimator::SolverName() const {
-  if (!use_gravity_) return "h4";
+  if (!use_gravity_) {
+    switch (NonGravitySolver()) {
+      case Baseline::kH2:
+        return "h2";
+      case Baseline::kH2f:
+        return "h2f";
+      case Baseline::kH3f12:
+        return "h3f12";
+      case Baseline::kH5l:
+        return "h5l";
+      case Baseline::kH6l12:
+        return "h6l12";
+      case Baseline::kH4:
+        return "h4";
+    }
+  }
   switch (minimal_camera_) {
     case CameraModel::kCalibrated:
       return "h1_gravity";
@@ -63,37 +116,103 @@ const char* PairEstimator::SolverName() const {
   return "?";
 }
 
+bool PairEstimator::ModelFromHomography(const Mat3& H, double lambda1, double lambda2,
+                                        Model* model) const {
+  double f1 = data_.known_focal1_px;
+  double f2 = data_.known_focal2_px > 0 ? data_.known_focal2_px : f1;
+  if (HasUnknownFocal(minimal_camera_) || !(f1 > 0)) {
+    if (IsVarying(minimal_camera_)) {
+      if (!FocalsFromRotationHomography(H, &f1, &f2)) return false;
+    } else {
+      if (!FocalFromRotationHomography(H, &f1)) return false;
+      f2 = f1;
+    }
+  }
+  if (!(f1 > 0) || !(f2 > 0)) return false;
+  if (!RotationFromHomography(H, f1, f2, &model->R_2_from_1)) return false;
+  model->f1 = f1;
+  model->f2 = f2;
+  model->lambda1 = lambda1;
+  model->lambda2 = lambda2;
+  return true;
+}
+
+void PairEstimator::ToCameraModel(Model* model) const {
+  if (!HasUnknownFocal(camera_) && data_.known_focal1_px > 0) {
+    model->f1 = data_.known_focal1_px;
+    model->f2 = data_.known_focal2_px > 0 ? data_.known_focal2_px : model->f1;
+  } else if (!IsVarying(camera_)) {
+    model->f1 = model->f2 = std::sqrt(model->f1 * model->f2);
+  }
+  if (!HasDistortion(camera_)) {
+    model->lambda1 = model->lambda2 = 0;
+  } else if (camera_ != CameraModel::kVarying) {
+    model->lambda1 = model->lambda2 = 0.5 * (model->lambda1 + model->lambda2);
+  }
+}
+
+int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* models,
+                                       int capacity) const {
+  StitchModels solutions;
+  const Baseline solver = NonGravitySolver();
+  switch (solver) {
+    case Baseline::kH2:
+      h2(data_.known_focal1_px,
+         data_.known_focal2_px > 0 ? data_.known_focal2_px : data_.known_focal1_px, x1, x2,
+         &solutions);
+      break;
+    case Baseline::kH2f:
+      h2f(x1, x2, &solutions);
+      break;
+    case Baseline::kH3f12:
+      h3f12(x1, x2, &solutions);
+      break;
+    case Baseline::kH5l:
+      h5l(data_.scales.s1, x1, x2, &solutions);
+      break;
+    case Baseline::kH6l12:
+      h6l12(data_.scales.s1, data_.scales.s2, x1, x2, 6, &solutions);
+      break;
+    case Baseline::kH4: {
+      // The homography of the points, its focal(s) and nearest rotation.
+      Mat3 H;
+      if (h4(x1, x2, &H) != 1) return 0;
+      StitchModel* s = solutions.Add();
+      s->H_2_from_1 = H;
+      break;
+    }
+  }
+  // h5l, h6l12 and h4 estimate a general homography: the rotation and focals follow from it.
+  const bool from_homography =
+      solver == Baseline::kH5l || solver == Baseline::kH6l12 || solver == Baseline::kH4;
+  int count = 0;
+  for (int i = 0; i < solutions.size && count < capacity; ++i) {
+    const StitchModel& s = solutions[i];
+    Model& model = models[count];
+    if (from_homography) {
+      if (!ModelFromHomography(s.H_2_from_1, s.lambda1, s.lambda2, &model)) continue;
+    } else {
+      model.R_2_from_1 = s.R_2_from_1;
+      model.f1 = s.f1;
+      model.f2 = s.f2;
+      model.lambda1 = model.lambda2 = 0;
+    }
+    ToCameraModel(&model);
+    model.yaw_rad = YawBetweenAlignments(gravity_.R1_align, gravity_.R2_align, model.R_2_from_1);
+    model.UpdateHomographies();
+    ++count;
+  }
+  return count;
+}
+
 int PairEstimator::Solve(const int* sample, Model* models, int capacity) const {
-  Vec2 x1[4], x2[4];
+  Vec2 x1[6], x2[6];
   const int m = SampleSize();
   for (int k = 0; k < m; ++k) {
     x1[k] = data_.x1[sample[k]];
     x2[k] = data_.x2[sample[k]];
   }
-  if (!use_gravity_) {
-    // The homography of the (distorted) points, its focal(s) and nearest rotation; the
-    // distortion starts at zero and is left to the refinement.
-    Mat3 H;
-    if (h4(x1, x2, &H) != 1) return 0;
-    double f1 = data_.known_focal1_px;
-    double f2 = data_.known_focal2_px > 0 ? data_.known_focal2_px : f1;
-    if (HasUnknownFocal(minimal_camera_)) {
-      if (IsVarying(minimal_camera_)) {
-        if (!FocalsFromRotationHomography(H, &f1, &f2)) return 0;
-      } else {
-        if (!FocalFromRotationHomography(H, &f1)) return 0;
-        f2 = f1;
-      }
-    }
-    if (!(f1 > 0) || !(f2 > 0) || capacity < 1) return 0;
-    Model& model = models[0];
-    if (!RotationFromHomography(H, f1, f2, &model.R_2_from_1)) return 0;
-    model.f1 = f1;
-    model.f2 = f2;
-    model.lambda1 = model.lambda2 = 0;
-    model.UpdateHomographies();
-    return 1;
-  }
+  if (!use_gravity_) return SolveWithoutGravity(x1, x2, models, capacity);
   StitchModels solutions;
   switch (minimal_camera_) {
     case CameraModel::kCalibrated:

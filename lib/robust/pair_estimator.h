@@ -1,5 +1,7 @@
 // The estimator that EstimateRobust (lib/robust/ransac.h) runs on one image pair: gravity minimal
-// solvers chosen by the camera model, or the 4-point homography when a pair has no gravity, the
+// solvers chosen by the camera model, or when a pair has no gravity the baselines of issue 7
+// (calibrated: h2, focal: h2f, varying focal: h3f12, distortion and focal + distortion: h5l,
+// varying: h6l12; h4 with focal extraction for a calibrated pair without a known focal), the
 // symmetric transfer error through the division model, and Levenberg-Marquardt refinement in the
 // model's own parameters: inside local optimisation the yaw (gravity fixed) or, without gravity,
 // a rotation, plus the unknown f's and lambdas; the final polish frees the whole rotation, since
@@ -39,8 +41,8 @@ class PairEstimator {
   int NumData() const { return static_cast<int>(data_.x1.size()); }
   int SampleSize() const;
   int Solve(const int* sample, Model* models, int capacity) const;
-  double SquaredError(const Model& model, int i) const {
-    return SymmetricTransferError2(model, data_.scales, data_.x1[i], data_.x2[i]);
+  void SquaredErrors(const Model& model, int begin, int count, double* errors) const {
+    SymmetricTransferErrors2(model, data_.scales, columns_, begin, count, errors);
   }
   bool Refine(const int* indices, int count, Model* model) const {
     return LeastSquares(indices, count, /*free_rotation=*/!use_gravity_, model);
@@ -55,6 +57,15 @@ class PairEstimator {
   const char* SolverName() const;  // The minimal solver's function name.
 
  private:
+  enum class Baseline { kH2, kH2f, kH3f12, kH5l, kH6l12, kH4 };
+  Baseline NonGravitySolver() const;
+  int SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* models, int capacity) const;
+  // The model of a rotation homography H (undistorted centred pixels) with its focals (known, or
+  // extracted as the minimal camera model says); false when they or the rotation fail.
+  bool ModelFromHomography(const Mat3& H, double lambda1, double lambda2, Model* model) const;
+  // Projects a minimal model with more unknowns than camera_ onto it: a common focal or lambda
+  // where camera_ shares them, no lambda where camera_ has none.
+  void ToCameraModel(Model* model) const;
   RefineProblem Problem(const int* indices, int count, bool free_rotation) const;
   bool LeastSquares(const int* indices, int count, bool free_rotation, Model* model) const;
 
@@ -64,6 +75,7 @@ class PairEstimator {
   bool use_gravity_;
   const NeighbourGraph* graph_;
   GravityPair gravity_;
+  MatchColumns columns_;
 };
 
 }  // namespace plumb::robust

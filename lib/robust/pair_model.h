@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "solvers/types.h"
 
@@ -41,6 +42,15 @@ struct PairModel {
 struct DistortionScales {
   double s1 = 1, s2 = 1;
 };
+
+// The matches of a pair as columns (structure of arrays), so that scoring runs over many matches
+// at once in SIMD registers: centred distorted pixels and their squared norms.
+struct MatchColumns {
+  Eigen::ArrayXd x1, y1, r1;  // Image 1 [px], [px^2].
+  Eigen::ArrayXd x2, y2, r2;  // Image 2.
+};
+
+MatchColumns ToColumns(const std::vector<Vec2>& x1, const std::vector<Vec2>& x2);
 
 namespace internal {
 
@@ -81,5 +91,10 @@ inline double SymmetricTransferError2(const PairModel& model, const DistortionSc
   }
   return 0.5 * ((forward - x2).squaredNorm() + (backward - x1).squaredNorm());
 }
+
+// SymmetricTransferError2 of matches [begin, begin + count) into errors[0 .. count), evaluated a
+// block of matches at a time (equal to the per-match function up to rounding).
+void SymmetricTransferErrors2(const PairModel& model, const DistortionScales& scales,
+                              const MatchColumns& matches, int begin, int count, double* errors);
 
 }  // namespace plumb::robust

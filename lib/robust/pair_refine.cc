@@ -1,5 +1,6 @@
 #include "lib/robust/pair_refine.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "solvers/gravity.h"
@@ -138,9 +139,11 @@ ModelTerms TermsOf(const RefineProblem& p, const PairModel& m) {
 }
 
 // Residuals of correspondence k (forward x, y, backward x, y) and, when J is not null, their
-// derivatives; a point behind a camera gets constant residuals and a zero Jacobian.
+// derivatives; a point behind a camera gets constant residuals and a zero Jacobian. Jacobian:
+// PointJacobian, or a fixed 4 x N matrix for N parameters (unrolled products in Linearize).
+template <class Jacobian>
 void PointResidual(const RefineProblem& p, const PairModel& m, const ModelTerms& t, int k,
-                   Eigen::Vector4d* r, PointJacobian* J) {
+                   Eigen::Vector4d* r, Jacobian* J) {
   const Vec2& x1 = p.x1[p.indices[k]];
   const Vec2& x2 = p.x2[p.indices[k]];
   const Mat3& R = m.R_2_from_1;
@@ -157,17 +160,18 @@ void PointResidual(const RefineProblem& p, const PairModel& m, const ModelTerms&
   r->head<2>() = forward;
   r->tail<2>() = backward;
   if (J == nullptr) return;
-  auto jf = J->topRows<2>();
-  auto jb = J->bottomRows<2>();
+  auto jf = J->template topRows<2>();
+  auto jb = J->template bottomRows<2>();
   // Rotation R <- Exp(omega) R: b moves by -[b]x omega, the backward ray by R^T [a']x omega.
   const Mat3 dbf_domega = -Skew(df.b);
   const Mat3 dbb_domega = t.Rt * Skew(db.a);
   if (p.yaw_only) {
     jf.col(0) = df.d_b * (dbf_domega * t.gravity_axis);
     jb.col(0) = db.d_b * (dbb_domega * t.gravity_axis);
-  } else {
-    jf.leftCols<3>() = df.d_b * dbf_domega;
-    jb.leftCols<3>() = db.d_b * dbb_domega;
+  } else if constexpr (Jacobian::ColsAtCompileTime == Eigen::Dynamic ||
+                       Jacobian::ColsAtCompileTime >= 3) {  // A free rotation has 3 columns.
+    jf.template leftCols<3>() = df.d_b * dbf_domega;
+    jb.template leftCols<3>() = db.d_b * dbb_domega;
   }
   const Columns& c = t.c;
   const double s1 = p.scales.s1, s2 = p.scales.s2;
@@ -193,31 +197,55 @@ double Cost(const RefineProblem& p, const PairModel& m) {
   double cost = 0;
   Eigen::Vector4d r;
   for (int k = 0; k < p.count; ++k) {
-    PointResidual(p, m, t, k, &r, nullptr);
+    PointResidual<PointJacobian>(p, m, t, k, &r, nullptr);
     cost += r.squaredNorm();
   }
   return cost;
 }
 
-// Normal equations J^T J, J^T r and the cost, accumulated point by point without storing J.
-double Linearize(const RefineProblem& p, const PairModel& m, Eigen::MatrixXd* A,
-                 Eigen::VectorXd* g) {
-  const ModelTerms t = TermsOf(p, m);
-  const int n = t.c.size;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 7> JtJ = Eigen::MatrixXd::Zero(n, n);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 7, 1> Jtr = Eigen::VectorXd::Zero(n);
+// Normal equations J^T J, J^T r and the cost, accumulated point by point without storing J; N
+// parameters as a compile-time size, so that Eigen unrolls the small products.
+template <int N>
+double LinearizeFixed(const RefineProblem& p, const PairModel& m, const ModelTerms& t,
+                      Eigen::MatrixXd* A, Eigen::VectorXd* g) {
+  Eigen::Matrix<double, N, N> JtJ = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 1> Jtr = Eigen::Matrix<double, N, 1>::Zero();
   double cost = 0;
   Eigen::Vector4d r;
-  PointJacobian J;
+  Eigen::Matrix<double, 4, N> J;
   for (int k = 0; k < p.count; ++k) {
     PointResidual(p, m, t, k, &r, &J);
     cost += r.squaredNorm();
     JtJ.noalias() += J.transpose() * J;
     Jtr.noalias() += J.transpose() * r;
   }
-  *A = JtJ;
-  *g = Jtr;
+  // Copied element-wise: GCC 12 warns (-Warray-bounds) about Eigen's packet copy of a 1x1.
+  A->resize(N, N);
+  g->resize(N);
+  std::copy(JtJ.data(), JtJ.data() + N * N, A->data());
+  std::copy(Jtr.data(), Jtr.data() + N, g->data());
   return cost;
+}
+
+double Linearize(const RefineProblem& p, const PairModel& m, Eigen::MatrixXd* A,
+                 Eigen::VectorXd* g) {
+  const ModelTerms t = TermsOf(p, m);
+  switch (t.c.size) {  // 1 (yaw) or 3 (rotation), plus up to two focals and two lambdas.
+    case 1:
+      return LinearizeFixed<1>(p, m, t, A, g);
+    case 2:
+      return LinearizeFixed<2>(p, m, t, A, g);
+    case 3:
+      return LinearizeFixed<3>(p, m, t, A, g);
+    case 4:
+      return LinearizeFixed<4>(p, m, t, A, g);
+    case 5:
+      return LinearizeFixed<5>(p, m, t, A, g);
+    case 6:
+      return LinearizeFixed<6>(p, m, t, A, g);
+    default:
+      return LinearizeFixed<7>(p, m, t, A, g);
+  }
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 //   int NumData() const;
 //   int SampleSize() const;
 //   int Solve(const int* sample, Model* models, int capacity) const;  // Minimal solutions.
-//   double SquaredError(const Model& model, int i) const;             // [px^2]
+//   // Squared errors [px^2] of data [begin, begin + count) into errors[0 .. count): batched, so
+//   // that an estimator can score many data at once in SIMD registers.
+//   void SquaredErrors(const Model& model, int begin, int count, double* errors) const;
 //   bool Refine(const int* indices, int count, Model* model) const;   // Least squares (LO).
 //   bool Polish(const int* indices, int count, Model* model) const;   // Final least squares.
 //   bool PolishStep(const int* indices, int count, Model* model) const;  // One step of Polish.
@@ -40,10 +42,12 @@ struct RansacOptions {
   Sampler sampler = Sampler::kProsac;  // PROSAC needs the data ordered best first.
   bool local_optimization = true;
   double spatial_coherence = 0.975;  // Graph-cut smoothness weight relative to the unary terms.
-  int max_lo_rounds = 3;             // Graph-cut + least-squares rounds per new best model.
-  int lo_max_points = 256;           // Least squares inside LO uses at most this many inliers.
-  int polish_rounds = 3;             // Final re-selection + least squares on all inliers.
-  int polish_max_points = 256;       // The polish's least squares use at most this many inliers.
+  // Graph-cut + least-squares rounds per new best model. One: further rounds refit what the
+  // polish's re-selection refits anyway (same models on the real pairs, 25 % less time).
+  int max_lo_rounds = 1;
+  int lo_max_points = 256;      // Least squares inside LO uses at most this many inliers.
+  int polish_rounds = 3;        // Final re-selection + least squares on all inliers.
+  int polish_max_points = 256;  // The polish's least squares use at most this many inliers.
   std::uint64_t seed = 1;
 
   // Empty when valid, else what is wrong.
@@ -106,22 +110,26 @@ inline double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-// MSAC score (lower is better): sum of min(e^2, t^2); stops once it exceeds bail_out.
+// Data scored per batch by Score: large enough for SIMD, small enough to bail out early.
+constexpr int kScoreBatch = 128;
+
+// MSAC score (lower is better): sum of min(e^2, t^2); stops once it exceeds bail_out (checked
+// after each batch of data).
 template <class Estimator, class Model>
 double Score(const Estimator& estimator, const Model& model, double t2, double bail_out,
              int* num_inliers) {
   double score = 0;
   int inliers = 0;
   const int n = estimator.NumData();
-  for (int i = 0; i < n; ++i) {
-    const double e2 = estimator.SquaredError(model, i);
-    if (e2 < t2) {
-      score += e2;
-      ++inliers;
-    } else {
-      score += t2;
+  double errors[kScoreBatch];
+  for (int begin = 0; begin < n && score <= bail_out; begin += kScoreBatch) {
+    const int count = std::min(kScoreBatch, n - begin);
+    estimator.SquaredErrors(model, begin, count, errors);
+    for (int k = 0; k < count; ++k) {
+      const bool inlier = errors[k] < t2;
+      score += inlier ? errors[k] : t2;
+      inliers += inlier;
     }
-    if (score > bail_out) break;
   }
   *num_inliers = inliers;
   return score;
@@ -134,17 +142,13 @@ double ScoreAll(const Estimator& estimator, const Model& model, double t2,
                 std::vector<double>* errors, int* num_inliers) {
   const int n = estimator.NumData();
   errors->resize(n);
+  estimator.SquaredErrors(model, 0, n, errors->data());
   double score = 0;
   int inliers = 0;
-  for (int i = 0; i < n; ++i) {
-    const double e2 = estimator.SquaredError(model, i);
-    (*errors)[i] = e2;
-    if (e2 < t2) {
-      score += e2;
-      ++inliers;
-    } else {
-      score += t2;
-    }
+  for (const double e2 : *errors) {
+    const bool inlier = e2 < t2;
+    score += inlier ? e2 : t2;
+    inliers += inlier;
   }
   *num_inliers = inliers;
   return score;

@@ -1,16 +1,16 @@
 // Robust pairwise estimation on real image pairs (issue 3): EstimatePairGeometry per camera model
-// and minimal solver, on views cut out of five equirectangular panoramas (tests/support/
-// real_pairs.h: 1024x768, 80 degree FOV, pitch within 10 and roll within 5 degrees, gravity noise
-// 0.06 degree RMS, 8000 SIFT keypoints, ratio 0.8), five pairs each 10 to 50 degrees of yaw apart,
-// undistorted and with lambda = -0.2. Features, matches and ground truth are prepared before
-// timing; each benchmark iteration runs EstimatePairGeometry on the next pair (only that call is
-// timed, wall clock), so one repetition visits every pair once. Google Benchmark's figures are
-// means over pairs; the closing table gives per solver and condition medians over pairs: of the
-// time (each pair's median over repetitions, wall and thread CPU), of the mean transfer error of
-// the ground-truth inliers and of the focal error (pairs with a model), and the failure rate (no
-// model, or the ground-truth inliers' mean error above the 3 px inlier threshold), beside the
-// targets for H1f(G) and the seed paper's Table 2. A second table splits the time into
-// EstimatePairGeometry's stages.
+// and minimal solver, with gravity and without it (issue 7's baselines), on views cut out of five
+// equirectangular panoramas (tests/support/real_pairs.h: 1024x768, 80 degree FOV, pitch within 10
+// and roll within 5 degrees, gravity noise 0.06 degree RMS, 8000 SIFT keypoints, ratio 0.8), five
+// pairs each 10 to 50 degrees of yaw apart, undistorted and with lambda = -0.2. Features, matches
+// and ground truth are prepared before timing; each benchmark iteration runs EstimatePairGeometry
+// on the next pair (only that call is timed, wall clock), so one repetition visits every pair once.
+// Google Benchmark's figures are means over pairs; the closing table gives per solver and condition
+// medians over pairs: of the time (each pair's median over repetitions, wall and thread CPU), of
+// the mean transfer error of the ground-truth inliers and of the focal error (pairs with a model),
+// and the failure rate (no model, or the ground-truth inliers' mean error above the 3 px inlier
+// threshold), beside the targets for H1f(G) and the seed paper's Table 2. A second table splits the
+// time into EstimatePairGeometry's stages.
 //
 //   build-*/tests/bench/bench_pairwise   (from the project root: it reads ../shared/data)
 #include <benchmark/benchmark.h>
@@ -95,9 +95,31 @@ struct Case {
   int condition;
   // The minimal solver's model when it differs from camera (distortion from the least squares).
   std::optional<CameraModel> minimal_camera = std::nullopt;
+  // Least squares with a distortion the minimal solver does not estimate.
+  bool LambdaFromLeastSquares() const {
+    return minimal_camera && !robust::HasDistortion(*minimal_camera) &&
+           robust::HasDistortion(camera);
+  }
   std::string Name() const {
-    return std::string("pairwise/") + solver + (minimal_camera ? "+lambda_ls" : "") + "/" +
+    std::string suffix;
+    if (LambdaFromLeastSquares()) {
+      suffix = "+lambda_ls";
+    } else if (minimal_camera) {
+      suffix = std::string("+") + robust::CameraModelName(camera) + "_ls";
+    }
+    // Without gravity one solver serves several camera models (h5l: distortion, focal+distortion).
+    const std::string camera_name =
+        use_gravity ? "" : std::string("/no_gravity_") + robust::CameraModelName(camera);
+    return std::string("pairwise/") + solver + suffix + camera_name + "/" +
            ConditionName(condition);
+  }
+  // The table's solver column: the non-gravity rows name the camera model, as h5l serves two.
+  std::string Label(const std::string& reported_solver) const {
+    std::string label = reported_solver;
+    if (!use_gravity)
+      label += std::string(" (no gravity, ") + robust::CameraModelName(camera) + ")";
+    if (LambdaFromLeastSquares()) label += " + lambda least squares";
+    return label;
   }
   // The issue's H1f(G) targets: 1-point focal samples, with the distortion refined when present.
   bool IsH1fTarget() const {
@@ -111,12 +133,23 @@ const std::vector<Case>& Cases() {
       {"h1_gravity", CameraModel::kCalibrated, true, kUndistorted},
       {"h1f_gravity", CameraModel::kFocal, true, kUndistorted},
       {"h2f12_gravity", CameraModel::kVaryingFocal, true, kUndistorted},
-      {"h4", CameraModel::kFocal, false, kUndistorted},
+      // Without gravity (issue 7's baselines; h4 is the fallback of a calibrated pair without a
+      // known focal, which these pairs have).
+      {"h2", CameraModel::kCalibrated, false, kUndistorted},
+      {"h2f", CameraModel::kFocal, false, kUndistorted},
+      {"h3f12", CameraModel::kVaryingFocal, false, kUndistorted},
       {"h1f_gravity", CameraModel::kFocal, true, kDistorted},
       {"h1f_gravity", CameraModel::kFocalDistortion, true, kDistorted, CameraModel::kFocal},
       {"h1l_gravity", CameraModel::kDistortion, true, kDistorted},
       {"h2lf_gravity", CameraModel::kFocalDistortion, true, kDistorted},
       {"h3l12f12_gravity", CameraModel::kVarying, true, kDistorted},
+      {"h5l", CameraModel::kDistortion, false, kDistorted},
+      {"h5l", CameraModel::kFocalDistortion, false, kDistorted},
+      {"h6l12", CameraModel::kFocalDistortion, false, kDistorted, CameraModel::kVarying},
+      {"h6l12", CameraModel::kVarying, false, kDistorted},
+      // The minimal solvers plumb align uses without gravity: lambda from the least squares.
+      {"h2f", CameraModel::kFocalDistortion, false, kDistorted, CameraModel::kFocal},
+      {"h3f12", CameraModel::kVarying, false, kDistorted, CameraModel::kVaryingFocal},
   };
   return cases;
 }
@@ -268,13 +301,12 @@ void PrintTables() {
     std::vector<double> neighbourhood, solve, score, lo, polish;
     double sums[6] = {0, 0, 0, 0, 0, 0};
     int failures = 0, pairs = 0, reported = 0;
-    std::string solver = c.solver;
+    std::string solver_name = c.solver;
     for (size_t i = 0; i < records.size(); ++i) {
       const PairRecord& r = records[i];
       if (!r.seen) continue;
       ++pairs;
-      if (r.solver != c.solver) solver = r.solver + " (expected " + c.solver + ")";
-      if (c.minimal_camera && i == 0) solver += " + lambda least squares";
+      if (r.solver != c.solver) solver_name = r.solver + " (expected " + c.solver + ")";
       wall.push_back(MedianOfCalls(r, &Call::wall_s));
       cpu.push_back(MedianOfCalls(r, &Call::cpu_s));
       neighbourhood.push_back(MedianOfCalls(r, &Call::neighbourhood_s));
@@ -307,6 +339,7 @@ void PrintTables() {
       rotation.push_back(e.rotation_deg);
     }
     if (pairs == 0) continue;
+    const std::string solver = c.Label(solver_name);
     const bool h1f = c.IsH1fTarget();
     const char* target = !h1f                          ? "-"
                          : c.condition == kUndistorted ? "<= 1 ms, <= 0.7 px, <= 0.2 %"

@@ -130,15 +130,76 @@ TEST(PairGeometryTest, EveryCameraModelRecoversItsUnknowns) {
   }
 }
 
+// The non-gravity path (issue 7): each camera model's baseline solver at 50 % outliers.
+TEST(PairGeometryTest, NonGravityBaselinesRecoverRotationAndFocalAtFiftyPercentOutliers) {
+  struct Expected {
+    CameraModel camera;
+    const char* solver;
+  };
+  const Expected cases[] = {
+      {CameraModel::kCalibrated, "h2"},       {CameraModel::kFocal, "h2f"},
+      {CameraModel::kVaryingFocal, "h3f12"},  {CameraModel::kDistortion, "h5l"},
+      {CameraModel::kFocalDistortion, "h5l"}, {CameraModel::kVarying, "h6l12"}};
+  std::mt19937_64 rng(13);
+  for (const Expected& c : cases) {
+    SCOPED_TRACE(CameraModelName(c.camera));
+    SyntheticPairOptions o = SceneOptions();
+    if (HasDistortion(c.camera)) o.lambda1 = o.lambda2 = -0.2;
+    if (IsVarying(c.camera)) o.f2_px = 1300;
+    if (c.camera == CameraModel::kVarying) o.lambda2 = -0.1;
+    constexpr int kTrials = 10;
+    int good = 0;
+    for (int t = 0; t < kTrials; ++t) {
+      const SyntheticPair pair = MakeSyntheticPair(o, rng);
+      const PairData data = MakeData(pair, 0.5, rng);
+      PairOptions options;
+      options.camera = c.camera;
+      options.use_gravity = false;
+      options.ransac.seed = 100 + t;
+      options.ransac.sampler = Sampler::kUniform;
+      const PairGeometry g = EstimatePairGeometry(data, options);
+      EXPECT_FALSE(g.used_gravity);
+      EXPECT_EQ(g.solver, c.solver);
+      if (!g.success) continue;
+      bool ok = RotationErrorDeg(g.model.R_2_from_1, pair.R_2_from_1) < 0.2 &&
+                std::abs(g.model.f1 - pair.f1) < 0.01 * pair.f1 &&
+                std::abs(g.model.f2 - pair.f2) < 0.01 * pair.f2 &&
+                g.num_inliers >= 0.95 * pair.x1.size();
+      if (HasDistortion(c.camera)) {
+        ok = ok && std::abs(g.model.lambda1 - pair.lambda1) < 0.02 &&
+             std::abs(g.model.lambda2 - pair.lambda2) < 0.02;
+      }
+      good += ok;
+    }
+    EXPECT_GE(good, kTrials - 1);
+  }
+}
+
+TEST(PairGeometryTest, CalibratedWithoutAKnownFocalFallsBackToTheHomography) {
+  std::mt19937_64 rng(14);
+  const SyntheticPair pair = MakeSyntheticPair(SceneOptions(), rng);
+  PairData data = MakeData(pair, 0.3, rng);
+  data.known_focal1_px = data.known_focal2_px = 0;
+  PairOptions options;
+  options.camera = CameraModel::kCalibrated;
+  options.use_gravity = false;
+  const PairGeometry g = EstimatePairGeometry(data, options);
+  ASSERT_TRUE(g.success) << g.failure;
+  EXPECT_EQ(g.solver, "h4");
+  EXPECT_FALSE(g.used_gravity);
+  EXPECT_LT(RotationErrorDeg(g.model.R_2_from_1, pair.R_2_from_1), 0.5);
+  EXPECT_NEAR(g.model.f1, pair.f1, 0.02 * pair.f1);  // Extracted from H, not refined.
+}
+
 TEST(PairGeometryTest, TooFewMatchesFailWithAReason) {
   std::mt19937_64 rng(10);
   SyntheticPairOptions o = SceneOptions();
-  o.num_points = 3;
+  o.num_points = 5;
   const SyntheticPair pair = MakeSyntheticPair(o, rng);
   PairData data = MakeData(pair, 0.0, rng);
   PairOptions options;
-  options.camera = CameraModel::kFocal;
-  options.use_gravity = false;  // A 4-point sample.
+  options.camera = CameraModel::kVarying;
+  options.use_gravity = false;  // A 6-point sample (h6l12).
   const PairGeometry g = EstimatePairGeometry(data, options);
   EXPECT_FALSE(g.success);
   EXPECT_NE(g.failure.find("too few matches"), std::string::npos) << g.failure;

@@ -114,14 +114,14 @@ TEST(RealPairsTest, GravityFocalDistortionRecoversFocalAndLambda) {
   }
 }
 
-TEST(RealPairsTest, WithoutGravityTheHomographyPathSucceeds) {
+TEST(RealPairsTest, WithoutGravityTheBaselinePathSucceeds) {
   for (const RealPair& pair : Pairs(/*distorted=*/false)) {
     if (pair.spec.yaw_apart_deg > 30) continue;
     SCOPED_TRACE(pair.label);
     const PairGeometry g = Estimate(pair, CameraModel::kFocal, /*use_gravity=*/false);
     ASSERT_TRUE(g.success) << g.failure;
     EXPECT_FALSE(g.used_gravity);
-    EXPECT_EQ(g.solver, "h4");
+    EXPECT_EQ(g.solver, "h2f");
     const PairErrors e = EvaluateModel(pair, g.model);
     EXPECT_LT(e.rotation_deg, 0.2);
     EXPECT_LT(e.focal_rel, 0.01);
