@@ -3,11 +3,18 @@
 // seams), then one image at a time at full resolution: warp, gain, seam mask, blend.
 //
 // Bounded memory: a canvas above whole_canvas_megapixels is composed in strips of columns
-// (multiband only), each with a margin of 4 * 2^d px (d = min(levels, 4) detail levels): per
-// strip only the images that meet it are warped and the fine bands blended; the images' Gaussian
-// levels d, gathered over the whole canvas at 2^-d scale, blend the coarse bands once. The
-// strips' detail (half float) and mask are kept for the whole canvas (7 bytes per pixel) and the
-// rows then go out with the coarse bands added. Decoded sources are cached between strips.
+// (multiband only). Every image is decoded and warped once, a few columns at a time, with its
+// gains and seam applied, into a scratch file (half float; the next image decodes meanwhile).
+// Each strip, with a margin of 4 * 2^d px (d = min(levels, 4) detail levels), reads back the
+// images that meet it and blends the fine bands; the images' Gaussian levels d, gathered over
+// the whole canvas at 2^-d scale, blend the coarse bands once. The strips' detail goes to the
+// scratch file (half float), their mask stays in memory (1 byte per canvas pixel), and the rows
+// then go out with the coarse bands added.
+//
+// Full 360 canvases blend across the left/right edge, so the seam at +-180 degrees is joined like
+// any other: blended whole, the blender reaches a margin beyond both edges, fed with the pieces
+// moved by the canvas width; in strips, the canvas is extended by copies of its first columns and
+// those columns are then taken from the copies.
 #pragma once
 
 #include <filesystem>
@@ -20,6 +27,7 @@
 #include "lib/compose/exposure.h"
 #include "lib/compose/seams.h"
 #include "lib/compose/warp.h"
+#include "lib/progress.h"
 
 namespace plumb::compose {
 
@@ -39,9 +47,15 @@ struct ComposeOptions {
   // Canvases up to this size are blended in one piece (fastest; ~40 bytes per pixel) [MP];
   // larger ones in strips (multiband; feather and none always blend in one piece).
   double whole_canvas_megapixels = 24;
-  double strip_megapixels = 4;          // Canvas pixels of a strip, margins included [MP].
-  double source_cache_megabytes = 500;  // Decoded sources kept between strips [MB].
-  int output_rows = 256;                // Rows handed to the sink at a time [px], >= 1.
+  double strip_megapixels = 4;  // Canvas pixels of a strip, margins included [MP].
+  int output_rows = 256;        // Rows handed to the sink at a time [px], >= 1.
+  // Where strips keep the warped images and blended strips (a temporary file, gone when the
+  // composition ends; about 8 bytes per warped pixel plus 6 per canvas pixel). Empty: the
+  // system's temporary directory.
+  std::filesystem::path scratch_directory;
+  // Per image in "warp", per strip in "blend" (1 for the whole canvas), start and finish of
+  // "exposure" and "seams" (lib/progress.h); empty: nobody listens.
+  Progress progress;
 
   std::string Check() const;  // Empty when valid.
 };

@@ -301,14 +301,14 @@ std::vector<cv::Rect> FootprintRois(const camera::Camera& camera, const Canvas& 
           cv::Rect(0, top, right - canvas.width + 1, bottom - top + 1)};
 }
 
-std::vector<WarpedImage> WarpImage(const cv::Mat& source, double source_scale,
-                                   const camera::Camera& camera, const Canvas& canvas,
-                                   const WarpOptions& options) {
+SourceWarper::SourceWarper(const cv::Mat& source, double source_scale, const camera::Camera& camera,
+                           const Canvas& canvas, const WarpOptions& options)
+    : camera_(camera), canvas_(canvas), source_scale_(source_scale), options_(options) {
   CV_Assert(source.type() == CV_32FC3 && !source.empty() && source_scale > 0.0 &&
             options.Check().empty());
-  const std::vector<cv::Rect> rois = FootprintRois(camera, canvas);
+  rois_ = FootprintRois(camera, canvas);
   double footprint = 0.0;
-  for (const cv::Rect& roi : rois) {
+  for (const cv::Rect& roi : rois_) {
     footprint = std::max(footprint, MaxFootprint(camera, canvas, source_scale, roi));
   }
   // One level of slack: the grid may miss the largest footprint.
@@ -316,32 +316,44 @@ std::vector<WarpedImage> WarpImage(const cv::Mat& source, double source_scale,
       footprint > options.max_footprint_px
           ? static_cast<int>(std::ceil(std::log2(footprint / options.max_footprint_px))) + 2
           : 1;
-  const std::vector<cv::Mat> pyramid = BuildPyramid(source, levels);
+  pyramid_ = BuildPyramid(source, levels);
+}
 
+std::vector<WarpedImage> SourceWarper::Warp(const cv::Rect& window) const {
   std::vector<WarpedImage> pieces;
-  for (const cv::Rect& roi : rois) {
+  const int tile_size = options_.tile_size;
+  for (const cv::Rect& footprint : rois_) {
+    const cv::Rect roi = footprint & window;
+    if (roi.empty()) continue;
     cv::Mat pixels(roi.size(), CV_32FC3, cv::Scalar::all(0));
     cv::Mat mask(roi.size(), CV_8UC1, cv::Scalar(0));
-    const int tiles_x = (roi.width + options.tile_size - 1) / options.tile_size;
-    const int tiles_y = (roi.height + options.tile_size - 1) / options.tile_size;
+    const int tiles_x = (roi.width + tile_size - 1) / tile_size;
+    const int tiles_y = (roi.height + tile_size - 1) / tile_size;
     cv::parallel_for_(cv::Range(0, tiles_x * tiles_y), [&](const cv::Range& range) {
       for (int t = range.start; t < range.end; ++t) {
-        const cv::Rect tile = cv::Rect(roi.x + (t % tiles_x) * options.tile_size,
-                                       roi.y + (t / tiles_x) * options.tile_size, options.tile_size,
-                                       options.tile_size) &
+        const cv::Rect tile = cv::Rect(roi.x + (t % tiles_x) * tile_size,
+                                       roi.y + (t / tiles_x) * tile_size, tile_size, tile_size) &
                               roi;
-        WarpTile(pyramid, camera, canvas, source_scale, options, tile, roi.tl(), &pixels, &mask);
+        WarpTile(pyramid_, camera_, canvas_, source_scale_, options_, tile, roi.tl(), &pixels,
+                 &mask);
       }
     });
     const cv::Rect used = cv::boundingRect(mask);
     if (used.empty()) continue;
     WarpedImage piece;
     piece.corner = roi.tl() + used.tl();
-    piece.pixels = pixels(used).clone();
-    piece.mask = mask(used).clone();
+    piece.pixels = used.size() == roi.size() ? pixels : pixels(used).clone();
+    piece.mask = used.size() == roi.size() ? mask : mask(used).clone();
     pieces.push_back(std::move(piece));
   }
   return pieces;
+}
+
+std::vector<WarpedImage> WarpImage(const cv::Mat& source, double source_scale,
+                                   const camera::Camera& camera, const Canvas& canvas,
+                                   const WarpOptions& options) {
+  return SourceWarper(source, source_scale, camera, canvas, options)
+      .Warp(cv::Rect(0, 0, canvas.width, canvas.height));
 }
 
 }  // namespace plumb::compose

@@ -47,4 +47,26 @@ std::vector<WarpedImage> WarpImage(const cv::Mat& source, double source_scale,
                                    const camera::Camera& camera, const Canvas& canvas,
                                    const WarpOptions& options);
 
+// WarpImage in parts: the source's footprint and pyramid are prepared once, then any window of
+// the canvas is warped on its own (the same pixels as WarpImage's there), so that a large canvas
+// can be warped a few columns at a time. Keeps a reference to source (which must outlive it).
+class SourceWarper {
+ public:
+  // The arguments as for WarpImage.
+  SourceWarper(const cv::Mat& source, double source_scale, const camera::Camera& camera,
+               const Canvas& canvas, const WarpOptions& options);
+  // FootprintRois of the camera on the canvas.
+  const std::vector<cv::Rect>& Rois() const { return rois_; }
+  // The pieces of Rois() & window (canvas px), each cropped to its mask's bounding box.
+  std::vector<WarpedImage> Warp(const cv::Rect& window) const;
+
+ private:
+  camera::Camera camera_;
+  Canvas canvas_;
+  double source_scale_;
+  WarpOptions options_;
+  std::vector<cv::Rect> rois_;
+  std::vector<cv::Mat> pyramid_;
+};
+
 }  // namespace plumb::compose

@@ -6,7 +6,9 @@
 // views of 12 MP from unsplash_lake_sunset.jpg in three rows; slow to generate, cached in /tmp).
 //
 //   bench_compose [--runs N] [--large]      (from the project root, ../shared/data beside it)
-//   bench_compose --compose-child DIR WIDTH (internal: compose DIR's views with their true cameras)
+//   bench_compose --compose-child DIR WIDTH [PREVIEW.png]
+//                 (internal: compose DIR's views with their true cameras; PREVIEW: the panorama
+//                 downscaled by 2 above 2048 columns, by 8 above 8192, to look at)
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -18,12 +20,17 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <opencv2/imgproc.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lib/compose/compose.h"
+#include "lib/io/colour.h"
 #include "lib/io/ground_truth.h"
+#include "lib/io/image.h"
 #include "lib/synth/synth.h"
 
 extern char** environ;
@@ -71,7 +78,17 @@ Measure Median(const std::vector<std::string>& args, int runs) {
   return m;
 }
 
-int ComposeChild(const fs::path& dir, int width) {
+// This process' peak resident set so far (VmHWM) [MB].
+double PeakResidentMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0;
+}
+
+int ComposeChild(const fs::path& dir, int width, const fs::path& preview_path) {
   // One set, or a folder of sets (rows of views made separately).
   std::vector<fs::path> sets;
   if (fs::exists(dir / "ground_truth.json")) {
@@ -95,11 +112,25 @@ int ComposeChild(const fs::path& dir, int width) {
   }
   compose::ComposeOptions options;
   options.canvas.width = width;
-  // Rows are dropped as they come (the composition alone, as streamed to a file).
+  // Where the memory goes: the peak so far at the end of each stage.
+  options.progress = [](std::string_view stage, int done, int total) {
+    if (done == total) std::cerr << stage << " done: peak " << PeakResidentMb() << " MB\n";
+  };
+  // Rows are dropped as they come (the composition alone, as streamed to a file), or kept
+  // downscaled by a power of two for the preview (output_rows is a multiple of it).
   int rows = 0;
+  const int shrink = width > 8192 ? 8 : width > 2048 ? 2 : 1;
+  cv::Mat preview;
   const compose::ComposeResult result =
       compose::ComposePanorama(images, options, [&](const compose::ComposedRows& part) {
         rows += part.pixels.rows;
+        if (!preview_path.empty()) {
+          cv::Mat small;
+          cv::resize(part.pixels, small,
+                     cv::Size(part.pixels.cols / shrink, (part.pixels.rows + shrink - 1) / shrink),
+                     0, 0, cv::INTER_AREA);
+          preview.push_back(small);
+        }
         return std::string();
       });
   if (!result.error.empty()) {
@@ -111,6 +142,15 @@ int ComposeChild(const fs::path& dir, int width) {
             << " levels, " << result.strips << " strips): low resolution " << t.low_resolution
             << " s, exposure " << t.exposure << " s, seams " << t.seams << " s, warp "
             << t.full_resolution << " s, blend " << t.blend << " s\n";
+  if (!preview_path.empty()) {
+    io::EncodeSrgb(&preview);
+    io::WriteOptions write;
+    write.overwrite = true;
+    if (const io::IoStatus s = io::WriteImage(preview_path, preview, write); !s.ok) {
+      std::cerr << s.error << "\n";
+      return 1;
+    }
+  }
   return 0;
 }
 
@@ -147,8 +187,8 @@ void Row(const std::string& name, const Measure& m, double target_s, double targ
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   using namespace plumb::bench;
-  if (argc == 4 && std::string(argv[1]) == "--compose-child") {
-    return ComposeChild(argv[2], std::stoi(argv[3]));
+  if ((argc == 4 || argc == 5) && std::string(argv[1]) == "--compose-child") {
+    return ComposeChild(argv[2], std::stoi(argv[3]), argc == 5 ? fs::path(argv[4]) : fs::path());
   }
   int runs = 3;
   bool large = false;
@@ -182,7 +222,7 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
-    Row("compose 24 x 12 MP -> 14142x7071 (100 MP)",
+    Row("compose 24 x 12 MP -> 14142x6928 (98 MP)",
         Median({self, "--compose-child", set24, "14142"}, 1), 0, 1536, "peak memory target 1.5 GB");
   }
   return 0;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "lib/compose/projection.h"
@@ -31,8 +34,9 @@ class ComposeTest : public testing::TempDirTest {
  protected:
   // Views with exact cameras, as EXR so that no JPEG loss enters (EXR holds the panorama's
   // encoded values; the compositor takes float files as they are).
-  void MakeViews(int views, double step_deg, double scale_view = 1.0) {
+  void MakeViews(int views, double step_deg, double scale_view = 1.0, double yaw0_deg = 0) {
     synth::SynthOptions options;
+    options.yaw0_deg = yaw0_deg;
     options.views = views;
     options.step_deg = step_deg;
     options.width = 512;
@@ -45,7 +49,7 @@ class ComposeTest : public testing::TempDirTest {
     for (const synth::SynthView& view : synth_.views) {
       images_.push_back({dir_ / view.image_file, view.camera});
     }
-    if (scale_view != 1.0) ScaleFile(images_[1].path, scale_view);
+    if (scale_view != 1.0) ScaleFile(images_[1 % views].path, scale_view);
   }
 
   void ScaleFile(const fs::path& path, double factor) {
@@ -174,7 +178,6 @@ TEST_F(ComposeTest, StripsMatchTheWholeCanvasBlend) {
   ASSERT_GT(whole.levels, 4);  // So that the coarse bands are blended apart.
   options.whole_canvas_megapixels = 0;
   options.strip_megapixels = 0.5;
-  options.source_cache_megabytes = 5;  // Some sources reloaded.
   std::vector<int> first_rows;
   cv::Mat pixels(whole.pixels.size(), CV_32FC3, cv::Scalar::all(-1)), mask(pixels.size(), CV_8U);
   const ComposeResult strips = ComposePanorama(images_, options, [&](const ComposedRows& rows) {
@@ -202,6 +205,87 @@ TEST_F(ComposeTest, StripsMatchTheWholeCanvasBlend) {
   std::cout << whole.levels << " levels, " << strips.strips
             << " strips: largest difference to the whole canvas " << worst << " inside, " << border
             << " next to the border\n";
+}
+
+// Mean absolute difference of columns a and b of a CV_32FC3 image over the rows where both are
+// valid.
+double ColumnDifference(const cv::Mat& pixels, const cv::Mat& mask, int a, int b) {
+  double sum = 0;
+  int count = 0;
+  for (int y = 0; y < pixels.rows; ++y) {
+    if (mask.at<uchar>(y, a) == 0 || mask.at<uchar>(y, b) == 0) continue;
+    const cv::Vec3f d = pixels.at<cv::Vec3f>(y, a) - pixels.at<cv::Vec3f>(y, b);
+    sum += (std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2])) / 3;
+    ++count;
+  }
+  return count > 0 ? sum / count : 0;
+}
+
+// A full 360 whose seam at +-180 degrees joins two views of different exposure (no gains, so the
+// step must be blended away): the left and right columns meet as smoothly as neighbouring
+// columns anywhere else, blended whole (multiband, feather) or in strips. Without blending across
+// the edge the step stays (measured 0.058 against 0.014 for neighbouring columns).
+TEST_F(ComposeTest, FullCircleBlendsAcrossTheLeftRightEdge) {
+  if (!fs::exists(kPanorama)) GTEST_SKIP() << kPanorama << " missing";
+  MakeViews(8, 45, /*scale_view=*/1.0, /*yaw0_deg=*/22.5);  // Views 3, 4 meet at 180 degrees.
+  ScaleFile(images_[4].path, 0.6);
+  for (int run = 0; run < 3; ++run) {
+    const BlendMethod method = run == 1 ? BlendMethod::kFeather : BlendMethod::kMultiBand;
+    ComposeOptions options;
+    options.canvas.width = 2048;
+    options.exposure = false;
+    options.blend = method;
+    if (run == 2) {
+      options.whole_canvas_megapixels = 0;
+      options.strip_megapixels = 0.3;
+    }
+    options.seams.method = SeamMethod::kVoronoi;
+    const ComposeResult result = ComposePanorama(images_, options);
+    ASSERT_TRUE(result.error.empty()) << result.error;
+    ASSERT_TRUE(result.canvas.full_360);
+    const int w = result.pixels.cols;
+    std::vector<double> interior;
+    for (int x = 0; x + 1 < w; ++x) {
+      interior.push_back(ColumnDifference(result.pixels, result.mask, x, x + 1));
+    }
+    std::sort(interior.begin(), interior.end());
+    const double typical = interior[interior.size() / 2];
+    const double edge = ColumnDifference(result.pixels, result.mask, 0, w - 1);
+    EXPECT_LT(edge, 2.0 * typical) << BlendMethodName(method) << ", " << result.strips << " strips";
+    // Both edge columns are covered where the difference is taken.
+    EXPECT_GT(cv::countNonZero(result.mask.col(0) & result.mask.col(w - 1)), result.mask.rows / 2);
+    std::cout << BlendMethodName(method) << " in " << result.strips
+              << " strips: edge columns differ by " << edge
+              << ", neighbouring columns typically by " << typical << "\n";
+  }
+}
+
+TEST_F(ComposeTest, ProgressReportsEveryImageAndStrip) {
+  if (!fs::exists(kPanorama)) GTEST_SKIP() << kPanorama << " missing";
+  MakeViews(3, 40);
+  for (double whole_mp : {24.0, 0.0}) {
+    std::mutex mutex;
+    std::map<std::string, std::vector<std::pair<int, int>>> calls;
+    ComposeOptions options;
+    options.canvas.width = 1600;
+    options.whole_canvas_megapixels = whole_mp;
+    options.strip_megapixels = 0.3;
+    options.progress = [&](std::string_view stage, int done, int total) {
+      std::lock_guard<std::mutex> lock(mutex);
+      calls[std::string(stage)].emplace_back(done, total);
+    };
+    const ComposeResult result = ComposePanorama(images_, options);
+    ASSERT_TRUE(result.error.empty()) << result.error;
+    for (const char* stage : {"exposure", "seams"}) {
+      EXPECT_EQ(calls[stage], (std::vector<std::pair<int, int>>{{0, 1}, {1, 1}})) << stage;
+    }
+    std::vector<std::pair<int, int>> warp, blend;
+    for (int i = 0; i <= 3; ++i) warp.emplace_back(i, 3);
+    for (int s = 0; s <= result.strips; ++s) blend.emplace_back(s, result.strips);
+    EXPECT_EQ(calls["warp"], warp);
+    EXPECT_EQ(calls["blend"], blend);
+    EXPECT_EQ(result.strips > 1, whole_mp == 0);
+  }
 }
 
 TEST_F(ComposeTest, CroppedStripsMatchTheCroppedWholeCanvas) {

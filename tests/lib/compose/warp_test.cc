@@ -197,6 +197,40 @@ TEST(WarpTest, ViewWarpedToTheSourceCanvasMatchesTheSource) {
   }
 }
 
+// Warping in windows of a few columns (SourceWarper) gives exactly WarpImage's pixels: the
+// windows' pieces, pasted onto the canvas, equal the whole pieces there (a straddling image with
+// a pyramid level in use, so both the wrap and the filtering are covered).
+TEST(WarpTest, WindowsReproduceTheWholeWarp) {
+  const camera::Camera camera = View(178, 40, 2, 70, 800, 600);
+  const cv::Mat view = RenderView(camera);
+  const Canvas canvas = FullSphereCanvas(1024);
+  const std::vector<WarpedImage> whole = WarpImage(view, 1.0, camera, canvas, WarpOptions());
+  ASSERT_EQ(whole.size(), 2u);
+  cv::Mat expected = cv::Mat::zeros(canvas.height, canvas.width, CV_32FC3);
+  cv::Mat expected_mask = cv::Mat::zeros(canvas.height, canvas.width, CV_8U);
+  for (const WarpedImage& piece : whole) {
+    piece.pixels.copyTo(expected(piece.Roi()));
+    piece.mask.copyTo(expected_mask(piece.Roi()));
+  }
+  const SourceWarper warper(view, 1.0, camera, canvas, WarpOptions());
+  EXPECT_EQ(warper.Rois(), FootprintRois(camera, canvas));
+  cv::Mat pasted = cv::Mat::zeros(expected.size(), CV_32FC3);
+  cv::Mat pasted_mask = cv::Mat::zeros(expected.size(), CV_8U);
+  int pieces = 0;
+  for (int x = 0; x < canvas.width; x += 100) {
+    for (const WarpedImage& piece : warper.Warp(cv::Rect(x, 0, 100, canvas.height))) {
+      EXPECT_GE(piece.corner.x, x);
+      EXPECT_LE(piece.Roi().br().x, x + 100);
+      piece.pixels.copyTo(pasted(piece.Roi()));
+      piece.mask.copyTo(pasted_mask(piece.Roi()));
+      ++pieces;
+    }
+  }
+  EXPECT_GT(pieces, 2);
+  EXPECT_EQ(cv::countNonZero(pasted_mask != expected_mask), 0);
+  EXPECT_EQ(cv::norm(pasted, expected, cv::NORM_INF), 0.0);
+}
+
 TEST(WarpTest, StraddlingImageComesAsTwoPiecesThatTile) {
   const camera::Camera camera = View(178, 5, 2, 70, 400, 300);
   const cv::Mat view = RenderView(camera);
