@@ -26,12 +26,15 @@ int RunAlignCommand(const AlignArgs& args) {
     }
   }
   std::vector<std::filesystem::path> inputs(args.inputs.begin(), args.inputs.end());
+  std::unique_ptr<pipeline::ProgressDisplay> progress = AttachProgress(args, &options);
   const pipeline::RunAlignResult result = pipeline::RunAlign(inputs, options);
+  progress.reset();  // Ends its last line before the summary.
   if (!result.input_error.empty()) {
     std::cerr << "plumb align: " << result.input_error << "\n";
     return kExitInput;
   }
   if (!args.quiet) PrintAlignment(result);
+  if (args.verbose) PrintStageTimings(result.timings, nullptr);
   if (!args.pto.empty()) {
     if (const std::string e = WriteLargestPto(result, args.pto, args.force); !e.empty()) {
       std::cerr << "plumb align: " << e << "\n";
@@ -47,7 +50,7 @@ int RunAlignCommand(const AlignArgs& args) {
     }
   }
   if (result.alignment.panoramas.empty()) {
-    std::cerr << "plumb align: no two images overlap enough to register\n";
+    std::cerr << "plumb align: " << NoOverlapMessage(result) << "\n";
     return kExitStitchFailed;
   }
   return kExitSuccess;

@@ -1,9 +1,13 @@
 #include "app/align_args.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
+#include "app/exit_codes.h"
 #include "lib/report/pto.h"
 
 namespace plumb::app {
@@ -23,7 +27,10 @@ void AddAlignArgs(CLI::App* cmd, AlignArgs* args) {
   cmd->add_option("--focal,--focal-px", args->focal_px, "Known focal length of every image [px]");
   cmd->add_option("--focal-35mm", args->focal_35mm,
                   "Known focal length of every image, 35 mm equivalent [mm]");
-  cmd->add_flag("--quiet", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--quiet", args->quiet, "Print nothing but errors (no progress, no warnings)");
+  cmd->add_flag("--verbose", args->verbose, "Also print the time of every stage (on stderr)");
+  cmd->add_flag("--strict", args->strict,
+                "An unreadable or corrupt image is an error (exit 3) instead of being skipped");
   cmd->add_flag("--no-gravity", args->no_gravity, "Ignore the sidecars' gravity");
   cmd->add_option("--threshold", args->threshold_px, "Pairwise inlier threshold [px]")
       ->capture_default_str();
@@ -33,6 +40,7 @@ void AddAlignArgs(CLI::App* cmd, AlignArgs* args) {
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace existing output files");
+  cmd->footer(kExitCodesHelp);
 }
 
 std::string MakeAlignOptions(const AlignArgs& args, pipeline::RunAlignOptions* options) {
@@ -47,13 +55,39 @@ std::string MakeAlignOptions(const AlignArgs& args, pipeline::RunAlignOptions* o
   options->pair.ransac.seed = args.seed;
   options->features.max_keypoints = args.keypoints;
   options->threads = args.threads;
+  options->strict = args.strict;
+  if (args.quiet && args.verbose) return "give --quiet or --verbose, not both";
   return options->Check();
 }
 
 std::string CheckOutputFree(const std::string& command, const std::string& path, bool force) {
   std::error_code ec;
-  if (path.empty() || force || !std::filesystem::exists(path, ec)) return "";
+  if (path.empty()) return "";
+  const std::filesystem::path folder = std::filesystem::absolute(path).parent_path();
+  if (!std::filesystem::is_directory(folder, ec)) {
+    return "plumb " + command + ": " + path + ": the output folder " + folder.string() +
+           " does not exist";
+  }
+  if (force || !std::filesystem::exists(path, ec)) return "";
   return "plumb " + command + ": " + path + " exists (use --force to replace it)";
+}
+
+std::unique_ptr<pipeline::ProgressDisplay> AttachProgress(const AlignArgs& args,
+                                                          pipeline::RunAlignOptions* options) {
+  if (args.quiet) return nullptr;
+  pipeline::ProgressDisplayOptions display;
+  display.terminal = isatty(STDERR_FILENO) != 0;
+  auto progress = std::make_unique<pipeline::ProgressDisplay>(&std::cerr, display);
+  options->progress = progress->Callback();
+  return progress;
+}
+
+std::string NoOverlapMessage(const pipeline::RunAlignResult& result) {
+  std::string message = "no two images overlap enough to register";
+  for (const alignment::UnregisteredImage& u : result.alignment.unregistered) {
+    message += "\n  " + result.inputs[u.image].name + ": " + u.reason;
+  }
+  return message;
 }
 
 std::string WriteLargestPto(const pipeline::RunAlignResult& result, const std::string& path,
@@ -74,6 +108,9 @@ std::string WriteLargestPto(const pipeline::RunAlignResult& result, const std::s
 void PrintAlignment(const pipeline::RunAlignResult& result) {
   for (const pipeline::InputImage& input : result.inputs) {
     for (const std::string& warning : input.warnings) std::cerr << "warning: " << warning << "\n";
+  }
+  for (const pipeline::SkippedInput& skipped : result.skipped) {
+    std::cerr << "warning: skipped " << skipped.reason << " (--strict makes this an error)\n";
   }
   std::cout << std::fixed << std::setprecision(2);
   const auto& panoramas = result.alignment.panoramas;
@@ -96,6 +133,31 @@ void PrintAlignment(const pipeline::RunAlignResult& result) {
   std::cout << "time [s]: load " << t.load << ", features " << t.features << ", match " << t.match
             << ", pairwise " << t.pairwise << ", bundle " << t.bundle << ", total " << t.total
             << "\n";
+}
+
+void PrintStageTimings(const report::Timings& timings, const compose::ComposeTimings* compose) {
+  std::vector<std::pair<const char*, double>> stages = {{"load", timings.load},
+                                                        {"features", timings.features},
+                                                        {"matching", timings.match},
+                                                        {"pairs", timings.pairwise},
+                                                        {"alignment", timings.bundle}};
+  if (compose != nullptr) {
+    stages.insert(stages.end(), {{"low resolution", compose->low_resolution},
+                                 {"exposure", compose->exposure},
+                                 {"seams", compose->seams},
+                                 {"warp", compose->full_resolution},
+                                 {"blend", compose->blend},
+                                 {"output", compose->output},
+                                 {"compose", timings.compose}});
+  }
+  stages.push_back({"total", timings.total});
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(3);
+  for (const auto& [name, seconds] : stages) {
+    text << "time " << std::left << std::setw(15) << name << std::right << std::setw(9) << seconds
+         << " s\n";
+  }
+  std::cerr << text.str();
 }
 
 }  // namespace plumb::app

@@ -6,9 +6,8 @@
 #include "lib/version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "plumb: a gravity-aware panorama stitcher.\n"
-      "Exit codes: 0 success, 1 stitching failed, 2 bad usage or configuration, 3 input errors."};
+  CLI::App app{std::string("plumb: a gravity-aware panorama stitcher.\n") +
+               plumb::app::kExitCodesHelp};
   app.set_version_flag("--version", std::string("plumb ") + plumb::Version());
   app.require_subcommand(0, 1);
   int exit_code = plumb::app::kExitSuccess;

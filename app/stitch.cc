@@ -67,7 +67,9 @@ int RunStitchCommand(const StitchArgs& args) {
 
   const std::vector<std::filesystem::path> inputs(args.align.inputs.begin(),
                                                   args.align.inputs.end());
+  std::unique_ptr<pipeline::ProgressDisplay> progress = AttachProgress(args.align, &options.align);
   const pipeline::RunStitchResult result = pipeline::RunStitch(inputs, args.output, options);
+  progress.reset();  // Ends its last line before the summary.
   if (!result.output_error.empty()) {
     std::cerr << "plumb stitch: " << result.output_error << "\n";
     return kExitUsage;
@@ -85,6 +87,20 @@ int RunStitchCommand(const StitchArgs& args) {
               << " bands; compose [s]: low resolution " << c.timings.low_resolution << ", exposure "
               << c.timings.exposure << ", seams " << c.timings.seams << ", warp "
               << c.timings.full_resolution << ", blend " << c.timings.blend << "\n";
+  }
+
+  if (args.align.verbose) {
+    compose::ComposeTimings compose;
+    for (const pipeline::StitchedPanorama& pano : result.panoramas) {
+      const compose::ComposeTimings& t = pano.compose.timings;
+      compose.low_resolution += t.low_resolution;
+      compose.exposure += t.exposure;
+      compose.seams += t.seams;
+      compose.full_resolution += t.full_resolution;
+      compose.blend += t.blend;
+      compose.output += t.output;
+    }
+    PrintStageTimings(result.align.timings, &compose);
   }
 
   if (!args.align.pto.empty()) {
@@ -107,7 +123,7 @@ int RunStitchCommand(const StitchArgs& args) {
     return kExitStitchFailed;
   }
   if (result.panoramas.empty()) {
-    std::cerr << "plumb stitch: no two images overlap enough to register\n";
+    std::cerr << "plumb stitch: " << NoOverlapMessage(result.align) << "\n";
     return kExitStitchFailed;
   }
   return kExitSuccess;

@@ -16,4 +16,10 @@ foreach(source ${PLUMB_TEST_SOURCES})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 120)
 endforeach()
 
+# The CLI tests run the built plumb binary (and scripts/batch.sh with it).
+if(TARGET cli_test)
+  target_compile_definitions(cli_test PRIVATE PLUMB_EXECUTABLE="$<TARGET_FILE:plumb>")
+  add_dependencies(cli_test plumb)
+endif()
+
 add_subdirectory(bench)

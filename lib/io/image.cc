@@ -138,12 +138,21 @@ std::string WriteOptions::Check() const {
   return "";
 }
 
-IoStatus ReadImageInfo(const fs::path& path, ImageInfo* info) {
+IoStatus OpenImage(const fs::path& path, OpenedImage* image) {
   std::string error;
   auto in = Open(path, &error);
   if (!in) return IoStatus::Error(error);
-  FillInfo(*in, info);
-  in->close();
+  image->path = path;
+  FillInfo(*in, &image->info);
+  image->input = std::move(in);
+  return IoStatus::Ok();
+}
+
+IoStatus ReadImageInfo(const fs::path& path, ImageInfo* info) {
+  OpenedImage opened;
+  if (const IoStatus s = OpenImage(path, &opened); !s.ok) return s;
+  *info = opened.info;
+  opened.input->close();
   return IoStatus::Ok();
 }
 
@@ -151,12 +160,22 @@ IoStatus LoadImage(const fs::path& path, const LoadOptions& options, LoadedImage
   if (const std::string problem = options.Check(); !problem.empty()) {
     return IoStatus::Error("LoadOptions: " + problem);
   }
-  std::string error;
-  auto in = Open(path, &error);
-  if (!in) return IoStatus::Error(error);
+  OpenedImage opened;
+  if (const IoStatus s = OpenImage(path, &opened); !s.ok) return s;
+  return LoadImage(&opened, options, image);
+}
+
+IoStatus LoadImage(OpenedImage* opened, const LoadOptions& options, LoadedImage* image) {
+  if (const std::string problem = options.Check(); !problem.empty()) {
+    return IoStatus::Error("LoadOptions: " + problem);
+  }
+  if (!opened->input) return IoStatus::Error(opened->path.string() + ": not open");
+  // Closed (and released) on every return.
+  const std::unique_ptr<OIIO::ImageInput> in = std::move(opened->input);
+  const fs::path& path = opened->path;
   LoadedImage result;
   result.path = path;
-  FillInfo(*in, &result.info);
+  result.info = opened->info;
   const OIIO::ImageSpec& spec = in->spec();
   const int width = spec.width, height = spec.height;  // As stored.
   const int channels = spec.nchannels >= 3 ? 3 : 1;    // Grey(+alpha) -> 1, RGB(+alpha/extra) -> 3.

@@ -19,6 +19,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <filesystem>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -62,6 +63,18 @@ Mat3 OrientationDisplayFromStored(int orientation);
 // The extension of path in lower case, with its dot (".jpg").
 std::string LowerExtension(const std::filesystem::path& path);
 
+// An image file opened once, its header read: one open serves the header, the metadata
+// (lib/io/metadata.h) and the pixels. Worth it because an open is not free: OIIO's HEIF reader
+// decodes the whole image when it opens the file.
+struct OpenedImage {
+  std::filesystem::path path;
+  ImageInfo info;
+  std::unique_ptr<OIIO::ImageInput> input;  // Null once the pixels have been loaded.
+};
+
+// Opens path and reads its header. Errors name the file: missing, not an image, no pixels.
+IoStatus OpenImage(const std::filesystem::path& path, OpenedImage* image);
+
 // Reads the header only (size, orientation, format, EXIF focal) without decoding pixels.
 IoStatus ReadImageInfo(const std::filesystem::path& path, ImageInfo* info);
 
@@ -71,6 +84,8 @@ IoStatus ReadImageInfo(const std::filesystem::path& path, ImageInfo* info);
 // name the file.
 IoStatus LoadImage(const std::filesystem::path& path, const LoadOptions& options,
                    LoadedImage* image);
+// The same from an opened file, which it closes (opened->input is null afterwards).
+IoStatus LoadImage(OpenedImage* opened, const LoadOptions& options, LoadedImage* image);
 
 struct WriteOptions {
   int jpeg_quality = 95;   // [1, 100]

@@ -494,17 +494,21 @@ double FocalPxFrom35mm(double focal_35mm, int width, int height) {
 
 IoStatus ReadImageMetadata(const fs::path& path, const MetadataOptions& options,
                            ImageMetadata* metadata) {
+  OpenedImage opened;
+  if (const IoStatus s = OpenImage(path, &opened); !s.ok) return s;
+  return ReadImageMetadata(opened, options, metadata);
+}
+
+IoStatus ReadImageMetadata(const OpenedImage& image, const MetadataOptions& options,
+                           ImageMetadata* metadata) {
   if (const std::string problem = options.Check(); !problem.empty()) {
     return IoStatus::Error("MetadataOptions: " + problem);
   }
+  if (!image.input) return IoStatus::Error(image.path.string() + ": not open");
   *metadata = ImageMetadata();
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) {
-    return IoStatus::Error(path.string() + ": cannot read as an image (" + OIIO::geterror() + ")");
-  }
-  const OIIO::ImageSpec spec = in->spec();
-  const std::string format = in->format_name();
-  in->close();
+  const fs::path& path = image.path;
+  const OIIO::ImageSpec& spec = image.input->spec();
+  const std::string format = image.input->format_name();
 
   RawBlocks raw;
   std::error_code ec;

@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/io/image.h"
 #include "lib/io/status.h"
 #include "solvers/types.h"
 
@@ -68,6 +69,10 @@ struct MetadataOptions {
 
 // Reads the metadata of one image. Fails only when the file cannot be opened as an image.
 IoStatus ReadImageMetadata(const std::filesystem::path& path, const MetadataOptions& options,
+                           ImageMetadata* metadata);
+// The same from an image already open (its header; maker notes from the file's bytes), which
+// stays open for its pixels.
+IoStatus ReadImageMetadata(const OpenedImage& image, const MetadataOptions& options,
                            ImageMetadata* metadata);
 
 // The CONVENTIONS roll/pitch form: gravity = (Rx(pitch) Rz(roll))^T [0, 1, 0].

@@ -70,6 +70,32 @@ std::string Trim(const std::string& s) {
   return s.substr(begin, end - begin + 1);
 }
 
+// "FILE:LINE:COLUMN: not valid JSON: what the parser expected", without the library's prefix; a
+// hint for NaN and infinities, which JSON does not have.
+std::string JsonSyntaxError(const std::string& text, const std::string& source_name,
+                            const json::parse_error& e) {
+  const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+  const size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
+  const size_t line_start = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const size_t column = line_start == std::string::npos || at == 0 ? at + 1 : at - line_start;
+  std::string what = e.what();
+  // nlohmann: "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ...".
+  if (const size_t c = what.find("column "); c != std::string::npos) {
+    if (const size_t colon = what.find(": ", c); colon != std::string::npos) {
+      what = what.substr(colon + 2);
+    }
+  }
+  std::string message = source_name + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                        ": not valid JSON: " + what;
+  for (const char* word : {"NaN", "Infinity"}) {
+    if (text.find(word) != std::string::npos) {
+      message += " (JSON has no NaN or Infinity: the gravity must be finite numbers)";
+      break;
+    }
+  }
+  return message;
+}
+
 // Splits one CSV line on commas; a field may be double-quoted ("" is a quote inside one).
 bool SplitCsvLine(const std::string& line, std::vector<std::string>* fields) {
   fields->clear();
@@ -124,6 +150,8 @@ IoStatus ParseGravitySidecar(const std::string& json_text, const std::string& so
   json root;
   try {
     root = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    return IoStatus::Error(JsonSyntaxError(json_text, source_name, e));
   } catch (const json::exception& e) {
     return IoStatus::Error(source_name + ": not valid JSON (" + e.what() + ")");
   }

@@ -15,21 +15,13 @@ int Workers(int threads) {
   return threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-// The minimal solver for a camera model: distortion comes from the least squares (the paper's
-// real-data protocol: 1-point H1f(G) samples, lambda refined), which needs fewer samples.
+// Each camera model samples with its own minimal solver (minimal_camera left unset): on real
+// distorted pairs (results/pairs/table2.md) undistorted samples whose lambda comes from the least
+// squares fail on 5-20% of the pairs, H1λ(G) and H2λf(G) on none, in about the same time.
 robust::PairOptions PairOptionsFor(const RunAlignOptions& options, robust::CameraModel camera) {
   robust::PairOptions pair = options.pair;
   pair.camera = camera;
   pair.use_gravity = options.use_gravity && pair.use_gravity;
-  if (!pair.minimal_camera) {
-    if (camera == robust::CameraModel::kFocalDistortion) {
-      pair.minimal_camera = robust::CameraModel::kFocal;
-    } else if (camera == robust::CameraModel::kVarying) {
-      pair.minimal_camera = robust::CameraModel::kVaryingFocal;
-    } else if (camera == robust::CameraModel::kDistortion) {
-      pair.minimal_camera = robust::CameraModel::kCalibrated;
-    }
-  }
   return pair;
 }
 
@@ -54,6 +46,59 @@ alignment::VerifiedPair ToVerifiedPair(const matching::PairMatches& matches,
   return pair;
 }
 
+// MatchPairs over batches of the pairs, reporting progress after each: the same matches as one
+// call (each pair is matched alone, the order is kept), at the cost of a short idle tail per batch.
+std::vector<matching::PairMatches> MatchPairsWithProgress(
+    const std::vector<features::ImageFeatures>& features,
+    const std::vector<std::pair<int, int>>& pairs, const matching::MatchOptions& options,
+    const Progress& progress) {
+  if (!progress) return matching::MatchPairs(features, pairs, options);
+  const int n = static_cast<int>(pairs.size());
+  const int batch = std::max(4 * Workers(options.threads), (n + 19) / 20);  // About 20 updates.
+  std::vector<matching::PairMatches> out;
+  progress("matching", 0, n);
+  for (int begin = 0; begin < n; begin += batch) {
+    const int end = std::min(n, begin + batch);
+    const std::vector<std::pair<int, int>> part(pairs.begin() + begin, pairs.begin() + end);
+    for (matching::PairMatches& m : matching::MatchPairs(features, part, options)) {
+      out.push_back(std::move(m));
+    }
+    progress("matching", end, n);
+  }
+  return out;
+}
+
+// Alignment uses gravity for a panorama only when every image of it has some (its priors and
+// initialisation are per panorama), so a folder mixing images with and without gravity would be
+// levelled by a horizon guess. Instead: level each such panorama by the gravity of the images that
+// have it (the rotation taking their mean down direction to world y), give the others the down
+// direction that implies, at inferred_sigma_deg, and return true when any image got one (the
+// caller aligns again, now with gravity).
+bool InferMissingGravity(const alignment::Alignment& first, double inferred_sigma_deg,
+                         std::vector<alignment::AlignmentImage>* images) {
+  bool inferred = false;
+  for (const alignment::AlignedPanorama& pano : first.panoramas) {
+    if (pano.used_gravity) continue;
+    Vec3 down_in_world = Vec3::Zero();
+    for (size_t k = 0; k < pano.images.size(); ++k) {
+      const auto& g = (*images)[pano.images[k]].gravity_in_camera;
+      if (g) down_in_world += pano.cameras[k].R_world_from_camera * g->normalized();
+    }
+    if (down_in_world.norm() < 1e-6) continue;  // No image of it has gravity.
+    const Mat3 R_level_from_world =
+        Eigen::Quaterniond::FromTwoVectors(down_in_world, Vec3::UnitY()).toRotationMatrix();
+    for (size_t k = 0; k < pano.images.size(); ++k) {
+      alignment::AlignmentImage& image = (*images)[pano.images[k]];
+      if (image.gravity_in_camera) continue;
+      image.gravity_in_camera =
+          (R_level_from_world * pano.cameras[k].R_world_from_camera).transpose() * Vec3::UnitY();
+      image.gravity_sigma_deg = inferred_sigma_deg;
+      inferred = true;
+    }
+  }
+  return inferred;
+}
+
 }  // namespace
 
 std::string RunAlignOptions::Check() const {
@@ -66,6 +111,7 @@ std::string RunAlignOptions::Check() const {
   if (focal_35mm && !(*focal_35mm > 0)) return "focal_35mm must be positive";
   if (focal_px && focal_35mm) return "give the focal in pixels or as 35 mm equivalent, not both";
   if (threads < 0) return "threads must be >= 0";
+  if (!(inferred_gravity_sigma_deg > 0)) return "inferred_gravity_sigma_deg must be positive";
   return "";
 }
 
@@ -87,10 +133,21 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
                         const RunAlignOptions& options) {
   const auto start = Clock::now();
   RunAlignResult result;
-  if (const io::IoStatus s = CollectInputs(images, 2, &result.inputs); !s.ok) {
-    result.input_error = s.error;
+  LoadInputsOptions load;
+  load.features = options.features;
+  load.features.threads = options.threads;
+  load.strict = options.strict;
+  load.progress = options.progress;
+  LoadedInputs loaded;
+  const io::IoStatus loaded_status = LoadInputs(images, load, &loaded);
+  result.inputs = std::move(loaded.inputs);
+  result.skipped = std::move(loaded.skipped);
+  if (!loaded_status.ok) {
+    result.input_error = loaded_status.error;
     return result;
   }
+  result.timings.load = loaded.load_s;
+  result.timings.features = loaded.features_s;
   std::vector<InputImage>& inputs = result.inputs;
   const int n = static_cast<int>(inputs.size());
   bool all_focals_given = true;
@@ -120,38 +177,31 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
     }
   }
 
-  features::ExtractOptions extract = options.features;
-  extract.threads = options.threads;
-  InputFeatures features;
-  if (const io::IoStatus s = ExtractInputFeatures(inputs, extract, &features); !s.ok) {
-    result.input_error = s.error;
-    return result;
-  }
-  result.timings.load = features.load_s;
-  result.timings.features = features.features_s;
-
   auto t = Clock::now();
   matching::MatchOptions match = options.matching;
   match.threads = options.threads;
-  const std::vector<matching::PairMatches> matches =
-      matching::MatchPairs(features.features, matching::SelectPairs(n, options.pairs), match);
+  const std::vector<matching::PairMatches> matches = MatchPairsWithProgress(
+      loaded.features, matching::SelectPairs(n, options.pairs), match, options.progress);
   result.timings.match = SecondsSince(t);
 
   // Pairs are independent: workers claim them in order and write their own slot.
   t = Clock::now();
   const robust::PairOptions pair_options = PairOptionsFor(options, result.camera);
   std::vector<std::optional<alignment::VerifiedPair>> verified(matches.size());
-  std::atomic<int> next{0};
+  const int num_pairs = static_cast<int>(matches.size());
+  std::atomic<int> next{0}, done{0};
+  if (options.progress) options.progress("pairs", 0, num_pairs);
   auto work = [&]() {
     for (int k = next++; k < static_cast<int>(matches.size()); k = next++) {
       const matching::PairMatches& m = matches[k];
       const InputImage& a = inputs[m.image_a];
       const InputImage& b = inputs[m.image_b];
       const robust::PairData data =
-          MakePairData(features.features[m.image_a], features.features[m.image_b], m.matches,
+          MakePairData(loaded.features[m.image_a], loaded.features[m.image_b], m.matches,
                        PairCameraOf(a), PairCameraOf(b));
       const robust::PairGeometry geometry = robust::EstimatePairGeometry(data, pair_options);
       if (geometry.success) verified[k] = ToVerifiedPair(m, data, geometry, a, b);
+      if (options.progress) options.progress("pairs", ++done, num_pairs);
     }
   };
   std::vector<std::thread> pool;
@@ -167,7 +217,15 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
   alignment::AlignOptions align = options.align;
   align.camera = result.camera;
   align.threads = options.threads;
-  result.alignment = alignment::AlignCameras(AlignmentImagesOf(inputs), result.pairs, align);
+  if (options.progress) options.progress("alignment", 0, 1);
+  std::vector<alignment::AlignmentImage> alignment_images = AlignmentImagesOf(inputs);
+  result.alignment = alignment::AlignCameras(alignment_images, result.pairs, align);
+  if (result.alignment.error.empty() &&
+      InferMissingGravity(result.alignment, options.inferred_gravity_sigma_deg,
+                          &alignment_images)) {
+    result.alignment = alignment::AlignCameras(alignment_images, result.pairs, align);
+  }
+  if (options.progress) options.progress("alignment", 1, 1);
   result.timings.bundle = SecondsSince(t);
   result.timings.total = SecondsSince(start);
   return result;
@@ -191,6 +249,9 @@ report::Report MakeReport(const RunAlignResult& result) {
   }
   for (const alignment::UnregisteredImage& u : result.alignment.unregistered) {
     out.unregistered.push_back({result.inputs[u.image].name, u.reason});
+  }
+  for (const SkippedInput& skipped : result.skipped) {
+    out.unregistered.push_back({skipped.name, "unreadable: " + skipped.reason});
   }
   out.timings_s = result.timings;
   return out;

@@ -11,6 +11,7 @@
 #include "lib/features/features.h"
 #include "lib/matching/matching.h"
 #include "lib/pipeline/inputs.h"
+#include "lib/progress.h"
 #include "lib/report/report.h"
 #include "lib/robust/pair_geometry.h"
 
@@ -27,19 +28,30 @@ struct RunAlignOptions {
   std::optional<double> focal_px;    // Known focal of every image [px]; else the sidecars'.
   std::optional<double> focal_35mm;  // The same as a 35 mm equivalent [mm].
   bool use_gravity = true;           // False: ignore sidecars' gravity (the non-gravity path).
+  // A panorama of images with and without gravity is levelled by those with it, and the others
+  // get the gravity their registration implies, trusted to this accuracy in the second
+  // alignment [deg].
+  double inferred_gravity_sigma_deg = 1.0;
   features::ExtractOptions features;
   matching::MatchOptions matching;
   matching::PairSelectionOptions pairs;
   robust::PairOptions pair;
   alignment::AlignOptions align;
-  int threads = 0;  // Workers for every stage; 0 = all cores.
+  int threads = 0;      // Workers for every stage; 0 = all cores.
+  bool strict = false;  // An unreadable or corrupt image fails the run instead of being skipped.
+  // Stages "features" (per image), "matching" (per pair, in batches), "pairs" (per pair, robust
+  // geometry) and "alignment" (one unit).
+  Progress progress;
 
   std::string Check() const;  // Empty when valid.
 };
 
 struct RunAlignResult {
-  std::string input_error;  // Unreadable image, malformed sidecar, missing focal: nothing ran.
-  std::vector<InputImage> inputs;
+  // Malformed sidecar, missing focal, too few readable images, with strict an unreadable image:
+  // nothing ran.
+  std::string input_error;
+  std::vector<InputImage> inputs;     // The readable images.
+  std::vector<SkippedInput> skipped;  // Unreadable images, left out (reported as unregistered).
   robust::CameraModel camera = robust::CameraModel::kFocalDistortion;  // The model used.
   std::vector<alignment::VerifiedPair> pairs;                          // Successful pair estimates.
   alignment::Alignment alignment;
@@ -52,7 +64,8 @@ std::vector<alignment::AlignmentImage> AlignmentImagesOf(const std::vector<Input
 RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
                         const RunAlignOptions& options);
 
-// The report of an alignment (no output, no projection yet).
+// The report of an alignment (no output, no projection yet); skipped images are unregistered, the
+// reason saying why.
 report::Report MakeReport(const RunAlignResult& result);
 
 }  // namespace plumb::pipeline

@@ -13,6 +13,7 @@
 #include "lib/io/metadata.h"
 #include "lib/io/sidecar.h"
 #include "lib/io/status.h"
+#include "lib/progress.h"
 
 namespace plumb::pipeline {
 
@@ -39,20 +40,39 @@ struct InputImage {
 // case). HEIF needs OpenImageIO built with libheif; otherwise reading it fails naming the file.
 bool IsImageFile(const std::filesystem::path& path);
 
-// One folder (its image files, sorted by name; sidecars and other files skipped) or a list of
-// image files, each with its header and gravity. Errors name the file: missing, unreadable,
-// malformed sidecar, a folder without images, fewer than min_images images.
-io::IoStatus CollectInputs(const std::vector<std::filesystem::path>& args, int min_images,
-                           std::vector<InputImage>* inputs);
+// An image left out of the run: it could not be opened or decoded. reason names the file.
+struct SkippedInput {
+  std::filesystem::path path;
+  std::string name;    // As InputImage::name.
+  std::string reason;  // E.g. "a/IMG_3.jpg: cannot decode pixels (...)".
+};
 
-struct InputFeatures {
-  std::vector<features::ImageFeatures> features;  // Keypoints in full-resolution pixels.
+struct LoadInputsOptions {
+  // The extractor, loading at its max_dimension; features.threads: workers across images (0 = all
+  // cores).
+  features::ExtractOptions features;
+  int min_images = 2;   // Fewer readable images than this is an error.
+  bool strict = false;  // An unreadable or corrupt image fails the run instead of being skipped.
+  Progress progress;    // Stage "features": one unit per image (opened, decoded, extracted).
+
+  std::string Check() const;  // Empty when valid.
+};
+
+struct LoadedInputs {
+  std::vector<InputImage> inputs;                 // The readable images, in input order.
+  std::vector<features::ImageFeatures> features;  // Per input; keypoints in full-resolution px.
+  std::vector<SkippedInput> skipped;              // Unreadable images (none when strict), in order.
   double load_s = 0, features_s = 0;              // Summed over workers' wall time per stage.
 };
 
-// Loads each image at the extractor's working size and extracts its features, options.threads
-// workers across images (0 = all cores). Fails on the first unreadable image, naming it.
-io::IoStatus ExtractInputFeatures(const std::vector<InputImage>& inputs,
-                                  const features::ExtractOptions& options, InputFeatures* out);
+// The images of one folder (its image files, sorted by name; sidecars and other files skipped) or
+// a list of image files, each opened once (lib/io/image.h OpenedImage: header, metadata, pixels)
+// by one of options.features.threads workers, which then extracts its features at the working
+// size: memory holds features, not pixels. Always errors, naming the file: a missing argument, a
+// folder without images, a malformed sidecar or gravity.csv, fewer than min_images readable
+// images. An image that cannot be opened or decoded is skipped (listed in out->skipped), or with
+// strict is an error.
+io::IoStatus LoadInputs(const std::vector<std::filesystem::path>& args,
+                        const LoadInputsOptions& options, LoadedInputs* out);
 
 }  // namespace plumb::pipeline

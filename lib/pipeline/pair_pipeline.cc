@@ -20,11 +20,16 @@ RunPairResult RunPair(const std::filesystem::path& image1, const std::filesystem
                       const RunPairOptions& options) {
   const auto start = Clock::now();
   RunPairResult result;
-  std::vector<InputImage> inputs;
-  if (const io::IoStatus s = CollectInputs({image1, image2}, 2, &inputs); !s.ok) {
+  LoadInputsOptions load;
+  load.features = options.features;
+  load.strict = true;  // Two images: nothing to go on with.
+  LoadedInputs loaded;
+  if (const io::IoStatus s = LoadInputs({image1, image2}, load, &loaded); !s.ok) {
     result.input_error = s.error;
     return result;
   }
+  std::vector<InputImage>& inputs = loaded.inputs;
+  const std::vector<features::ImageFeatures>& features = loaded.features;
   for (int k = 0; k < 2; ++k) {
     PairImage& image = result.images[k];
     image.path = inputs[k].path;
@@ -44,25 +49,19 @@ RunPairResult RunPair(const std::filesystem::path& image1, const std::filesystem
     return result;
   }
 
-  InputFeatures feats;
-  if (const io::IoStatus s = ExtractInputFeatures(inputs, options.features, &feats); !s.ok) {
-    result.input_error = s.error;
-    return result;
-  }
-  result.timings.load_s = feats.load_s;
-  result.timings.features_s = feats.features_s;
-  for (int k = 0; k < 2; ++k) result.images[k].keypoints = feats.features[k].size();
+  result.timings.load_s = loaded.load_s;
+  result.timings.features_s = loaded.features_s;
+  for (int k = 0; k < 2; ++k) result.images[k].keypoints = features[k].size();
 
   auto t = Clock::now();
   std::vector<matching::Match> matches =
-      matching::MatchFeatures(feats.features[0], feats.features[1], options.matching);
+      matching::MatchFeatures(features[0], features[1], options.matching);
   result.timings.match_s = SecondsSince(t);
   result.matches = static_cast<int>(matches.size());
 
   t = Clock::now();
-  const robust::PairData data =
-      MakePairData(feats.features[0], feats.features[1], std::move(matches),
-                   PairCameraOf(inputs[0]), PairCameraOf(inputs[1]));
+  const robust::PairData data = MakePairData(features[0], features[1], std::move(matches),
+                                             PairCameraOf(inputs[0]), PairCameraOf(inputs[1]));
   result.geometry = robust::EstimatePairGeometry(data, options.pair);
   result.timings.pairwise_s = SecondsSince(t);
   result.timings.total_s = SecondsSince(start);

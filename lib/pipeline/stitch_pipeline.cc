@@ -34,8 +34,14 @@ std::string ComposeToFile(const std::vector<compose::ComposeImage>& images,
                           const RunStitchOptions& options, StitchedPanorama* stitched) {
   io::ImageStreamWriter writer;
   const bool linear = HoldsLinearLight(stitched->output, options.write);
+  compose::ComposeOptions compose = options.compose;
+  if (!compose.progress) compose.progress = options.align.progress;
+  // The warped pieces of a large panorama (~8 bytes per canvas pixel) go beside the output:
+  // where the panorama fits, so do they, while /tmp may be a small tmpfs.
+  if (compose.scratch_directory.empty())
+    compose.scratch_directory = std::filesystem::absolute(stitched->output).parent_path();
   stitched->compose = compose::ComposePanorama(
-      images, options.compose, [&](const compose::ComposedRows& rows) -> std::string {
+      images, compose, [&](const compose::ComposedRows& rows) -> std::string {
         if (rows.first_row == 0) {
           io::PanoramaMetadata metadata;
           metadata.projection = compose::ProjectionName(rows.canvas->projection);
@@ -76,7 +82,8 @@ RunStitchResult RunStitch(const std::vector<std::filesystem::path>& images,
   std::error_code ec;
   const std::filesystem::path folder = std::filesystem::absolute(output).parent_path();
   if (!std::filesystem::is_directory(folder, ec)) {
-    result.output_error = output.string() + ": the output folder does not exist";
+    result.output_error =
+        output.string() + ": the output folder " + folder.string() + " does not exist";
     return result;
   }
   if (!options.write.overwrite && std::filesystem::exists(output, ec)) {
@@ -112,6 +119,16 @@ report::Report MakeStitchReport(const RunStitchResult& result) {
     out.panoramas[k].output = result.panoramas[k].output.string();
     out.panoramas[k].projection =
         compose::ProjectionName(result.panoramas[k].compose.canvas.projection);
+  }
+  report::Timings& t = out.timings_s;
+  for (const StitchedPanorama& panorama : result.panoramas) {
+    const compose::ComposeTimings& c = panorama.compose.timings;
+    t.compose_low_resolution += c.low_resolution;
+    t.compose_exposure += c.exposure;
+    t.compose_seams += c.seams;
+    t.compose_warp += c.full_resolution;
+    t.compose_blend += c.blend;
+    t.compose_output += c.output;
   }
   return out;
 }

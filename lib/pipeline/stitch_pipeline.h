@@ -14,6 +14,7 @@ namespace plumb::pipeline {
 
 struct RunStitchOptions {
   RunAlignOptions align;
+  // compose.progress empty: align.progress hears the composition's stages too (warp, blend, ...).
   compose::ComposeOptions compose;
   io::WriteOptions write;  // write.overwrite: replace existing outputs.
 

@@ -111,9 +111,19 @@ std::string ReportText(const Report& report, std::string* error) {
   root["unregistered"] = std::move(unregistered);
   root["unregistered_reasons"] = std::move(reasons);
   const Timings& t = report.timings_s;
-  root["timings_s"] = {{"load", t.load},         {"features", t.features}, {"match", t.match},
-                       {"pairwise", t.pairwise}, {"bundle", t.bundle},     {"compose", t.compose},
-                       {"total", t.total}};
+  root["timings_s"] = {{"load", t.load},
+                       {"features", t.features},
+                       {"match", t.match},
+                       {"pairwise", t.pairwise},
+                       {"bundle", t.bundle},
+                       {"compose", t.compose},
+                       {"total", t.total},
+                       {"compose_low_resolution", t.compose_low_resolution},
+                       {"compose_exposure", t.compose_exposure},
+                       {"compose_seams", t.compose_seams},
+                       {"compose_warp", t.compose_warp},
+                       {"compose_blend", t.compose_blend},
+                       {"compose_output", t.compose_output}};
   if (const std::string bad = NonFinite(root, "report"); !bad.empty()) {
     *error = bad.substr(std::string("report.").size()) + ": not a finite number";
     return "";
@@ -303,6 +313,14 @@ io::IoStatus ReportFromJson(const std::string& text, const std::string& source, 
                                  std::pair{"bundle", &t.bundle}, std::pair{"compose", &t.compose},
                                  std::pair{"total", &t.total}}) {
     if (!read.Required(*timings, "timings_s", key, out, &Fields::Number)) return read.Status();
+  }
+  for (const auto& [key, out] :
+       {std::pair{"compose_low_resolution", &t.compose_low_resolution},
+        std::pair{"compose_exposure", &t.compose_exposure},
+        std::pair{"compose_seams", &t.compose_seams}, std::pair{"compose_warp", &t.compose_warp},
+        std::pair{"compose_blend", &t.compose_blend},
+        std::pair{"compose_output", &t.compose_output}}) {
+    if (!read.Optional(*timings, "timings_s", key, out, &Fields::Number)) return read.Status();
   }
   *report = std::move(result);
   return io::IoStatus::Ok();

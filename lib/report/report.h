@@ -33,6 +33,10 @@ struct ReportUnregistered {
 struct Timings {
   double load = 0, features = 0, match = 0, pairwise = 0, bundle = 0, compose = 0,
          total = 0;  // [s]
+  // compose split by stage, summed over panoramas (written as compose_* keys beside the
+  // CONVENTIONS ones; 0 for `plumb align`).
+  double compose_low_resolution = 0, compose_exposure = 0, compose_seams = 0, compose_warp = 0,
+         compose_blend = 0, compose_output = 0;  // [s]
 };
 
 struct Report {

@@ -210,6 +210,28 @@ TEST_F(ImageIoTest, UnreadableFilesNameTheFile) {
   EXPECT_FALSE(LoadImage(dir_ / "text.jpg", bad, &image).ok);
 }
 
+// One open serves the header and the pixels: the same as LoadImage by path, and the file is closed
+// (input released) once loaded; loading again from it is an error naming the file.
+TEST_F(ImageIoTest, OpenOnceThenLoad) {
+  const cv::Mat pixels = Gradient(40, 30, 1.0f);
+  ASSERT_TRUE(WriteImage(dir_ / "g.png", pixels, WriteOptions()).ok);
+  OpenedImage opened;
+  ASSERT_TRUE(OpenImage(dir_ / "g.png", &opened).ok);
+  EXPECT_EQ(opened.info.width, 40);
+  EXPECT_EQ(opened.info.height, 30);
+  EXPECT_EQ(opened.info.format, "png");
+  ASSERT_NE(opened.input, nullptr);
+  LoadedImage once, by_path;
+  ASSERT_TRUE(LoadImage(&opened, LoadOptions(), &once).ok);
+  EXPECT_EQ(opened.input, nullptr);
+  ASSERT_TRUE(LoadImage(dir_ / "g.png", LoadOptions(), &by_path).ok);
+  EXPECT_EQ(cv::norm(once.pixels, by_path.pixels, cv::NORM_INF), 0.0);
+  const IoStatus again = LoadImage(&opened, LoadOptions(), &once);
+  EXPECT_FALSE(again.ok);
+  EXPECT_NE(again.error.find("g.png"), std::string::npos) << again.error;
+  EXPECT_FALSE(OpenImage(dir_ / "nope.png", &opened).ok);
+}
+
 // A 16-bit grey TIFF or JPEG written by OIIO with an EXIF orientation tag, pixels as stored.
 void WriteOriented(const fs::path& path, const cv::Mat& stored_u16, int orientation) {
   OIIO::ImageSpec spec(stored_u16.cols, stored_u16.rows, 1,

@@ -72,10 +72,27 @@ void ExpectNear(const Vec3& actual, const Vec3& expected, double tolerance) {
       << "actual " << actual.transpose() << ", expected " << expected.transpose();
 }
 
+// By path, checked against the read from an image already open (the pipeline's one open): the
+// same values, and the image still open for its pixels.
 ImageMetadata Read(const fs::path& path) {
   ImageMetadata m;
   const IoStatus s = ReadImageMetadata(path, MetadataOptions(), &m);
   EXPECT_TRUE(s.ok) << s.error;
+  OpenedImage opened;
+  ImageMetadata from_open;
+  if (OpenImage(path, &opened).ok) {
+    EXPECT_TRUE(ReadImageMetadata(opened, MetadataOptions(), &from_open).ok);
+    EXPECT_NE(opened.input, nullptr);
+    EXPECT_EQ(from_open.gravity_source, m.gravity_source);
+    EXPECT_EQ(from_open.gravity_in_stored_camera.has_value(),
+              m.gravity_in_stored_camera.has_value());
+    if (m.gravity_in_stored_camera && from_open.gravity_in_stored_camera) {
+      EXPECT_EQ(*from_open.gravity_in_stored_camera, *m.gravity_in_stored_camera);
+    }
+    EXPECT_EQ(from_open.sensor_orientation, m.sensor_orientation);
+    EXPECT_EQ(from_open.focal_px, m.focal_px);
+    EXPECT_EQ(from_open.notes, m.notes);
+  }
   return m;
 }
 

@@ -91,6 +91,21 @@ TEST_F(SidecarTest, MissingSidecarIsNoGravityNotAnError) {
   EXPECT_FALSE(reading.has_value());
 }
 
+// A syntax error says where (file:line:column) and what the parser expected, without the JSON
+// library's exception prefix; NaN gets a hint.
+TEST_F(SidecarTest, SyntaxErrorsGiveLineColumnAndExpectation) {
+  GravityReading reading;
+  IoStatus s = ParseGravitySidecar("{\n  \"gravity\": [0, 1, 0],\n}\n", "a/b.json", &reading);
+  ASSERT_FALSE(s.ok);
+  EXPECT_EQ(s.error.rfind("a/b.json:3:1: not valid JSON: ", 0), 0u) << s.error;
+  EXPECT_NE(s.error.find("expected"), std::string::npos) << s.error;
+  EXPECT_EQ(s.error.find("json.exception"), std::string::npos) << s.error;
+  s = ParseGravitySidecar("{\"gravity\": [NaN, 1, 0]}", "c.json", &reading);
+  ASSERT_FALSE(s.ok);
+  EXPECT_EQ(s.error.rfind("c.json:1:14: not valid JSON: ", 0), 0u) << s.error;
+  EXPECT_NE(s.error.find("JSON has no NaN"), std::string::npos) << s.error;
+}
+
 TEST_F(SidecarTest, MalformedSidecarsNameTheFileAndTheProblem) {
   const std::pair<const char*, const char*> cases[] = {
       {"{\"gravity\": [0, 1, 0]", "not valid JSON"},

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <string>
 
 #include "lib/io/image.h"
@@ -33,11 +35,17 @@ class InputsTest : public testing::TempDirTest {
   void Write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name, std::ios::binary) << text;
   }
+  static LoadInputsOptions Options() {
+    LoadInputsOptions options;
+    options.min_images = 1;
+    return options;
+  }
   std::vector<InputImage> Collect(const std::vector<fs::path>& args) {
-    std::vector<InputImage> inputs;
-    const io::IoStatus s = CollectInputs(args, 1, &inputs);
+    LoadedInputs loaded;
+    const io::IoStatus s = LoadInputs(args, Options(), &loaded);
     EXPECT_TRUE(s.ok) << s.error;
-    return inputs;
+    EXPECT_EQ(loaded.features.size(), loaded.inputs.size());
+    return loaded.inputs;
   }
 };
 
@@ -159,6 +167,65 @@ TEST_F(InputsTest, UnusedMetadataIsAWarning) {
   ASSERT_FALSE(inputs[0].warnings.empty());
   EXPECT_NE(inputs[0].warnings[0].find("tiny.jpg"), std::string::npos);
   EXPECT_NE(inputs[0].warnings[0].find("exif:focal-plane"), std::string::npos);
+}
+
+// A file that is not an image is skipped, named with the reason, and the rest goes on; strict
+// makes it the error. Progress counts every image, the skipped one too, from 0 to the total.
+TEST_F(InputsTest, UnreadableImageIsSkippedOrWithStrictAnError) {
+  for (const char* name : {"a.png", "c.png"}) {
+    ASSERT_TRUE(io::WriteImage(dir_ / name, cv::Mat(40, 60, CV_32FC3, cv::Scalar::all(0.5)),
+                               io::WriteOptions())
+                    .ok);
+  }
+  Write("b.jpg", "not a JPEG");
+  LoadInputsOptions options = Options();
+  std::mutex mutex;
+  std::vector<std::pair<int, int>> reports;
+  options.progress = [&](std::string_view stage, int done, int total) {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(stage, "features");
+    reports.emplace_back(done, total);
+  };
+  options.features.threads = 2;
+  LoadedInputs loaded;
+  io::IoStatus s = LoadInputs({dir_}, options, &loaded);
+  ASSERT_TRUE(s.ok) << s.error;
+  ASSERT_EQ(loaded.inputs.size(), 2u);
+  EXPECT_EQ(loaded.inputs[0].name, "a.png");
+  EXPECT_EQ(loaded.inputs[1].name, "c.png");
+  EXPECT_EQ(loaded.inputs[1].info.width, 60);
+  ASSERT_EQ(loaded.skipped.size(), 1u);
+  EXPECT_EQ(loaded.skipped[0].name, "b.jpg");
+  EXPECT_NE(loaded.skipped[0].reason.find((dir_ / "b.jpg").string() + ": cannot read as an image"),
+            std::string::npos)
+      << loaded.skipped[0].reason;
+  ASSERT_EQ(reports.size(), 4u);
+  EXPECT_EQ(reports.front(), std::make_pair(0, 3));
+  EXPECT_NE(std::find(reports.begin(), reports.end(), std::make_pair(3, 3)), reports.end());
+
+  options.strict = true;
+  s = LoadInputs({dir_}, options, &loaded);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.error.find("b.jpg: cannot read as an image"), std::string::npos) << s.error;
+
+  // Too few readable images: the error lists the skipped ones.
+  options.strict = false;
+  options.min_images = 3;
+  s = LoadInputs({dir_}, options, &loaded);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.error.find("need at least 3 readable images, got 2; skipped "), std::string::npos)
+      << s.error;
+}
+
+TEST_F(InputsTest, MalformedSidecarIsAnErrorEvenWhenNotStrict) {
+  ASSERT_TRUE(io::WriteImage(dir_ / "a.png", cv::Mat(8, 8, CV_32FC3, cv::Scalar::all(0.5)),
+                             io::WriteOptions())
+                  .ok);
+  Write("a.json", "{\"gravity\": [0, 1]}");
+  LoadedInputs loaded;
+  const io::IoStatus s = LoadInputs({dir_}, Options(), &loaded);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.error.find("a.json"), std::string::npos) << s.error;
 }
 
 TEST_F(InputsTest, ImageExtensions) {

@@ -56,7 +56,8 @@ Report MakeTestReport() {
   report.panoramas = {first, second};
   report.unregistered = {{"IMG_0009.jpg", "no verified pair: best had 6 inliers of 40 matches"},
                          {"IMG_0010.jpg", "unreadable"}};
-  report.timings_s = {0.1 / 3.0, 1.25, 0.5 / 7.0, 2.0 / 3.0, 0.3, 4.0 / 3.0, 6.0 + 1.0 / 7.0};
+  report.timings_s = {0.1 / 3.0, 1.25,      0.5 / 7.0, 2.0 / 3.0, 0.3, 4.0 / 3.0, 6.0 + 1.0 / 7.0,
+                      0.01,      0.2 / 3.0, 0.4,       0.5,       0.6, 0.7};
   return report;
 }
 
@@ -106,6 +107,12 @@ void ExpectSame(const Report& a, const Report& b) {
   EXPECT_EQ(s.bundle, t.bundle);
   EXPECT_EQ(s.compose, t.compose);
   EXPECT_EQ(s.total, t.total);
+  EXPECT_EQ(s.compose_low_resolution, t.compose_low_resolution);
+  EXPECT_EQ(s.compose_exposure, t.compose_exposure);
+  EXPECT_EQ(s.compose_seams, t.compose_seams);
+  EXPECT_EQ(s.compose_warp, t.compose_warp);
+  EXPECT_EQ(s.compose_blend, t.compose_blend);
+  EXPECT_EQ(s.compose_output, t.compose_output);
 }
 
 std::set<std::string> Keys(const json& object) {
@@ -215,8 +222,11 @@ TEST_F(ReportTest, WrittenJsonHasTheConventionsLayout) {
   EXPECT_EQ(root["unregistered_reasons"][1]["reason"], "unreadable");
 
   const json& timings = root["timings_s"];
-  EXPECT_EQ(Keys(timings), (std::set<std::string>{"load", "features", "match", "pairwise", "bundle",
-                                                  "compose", "total"}));
+  EXPECT_EQ(
+      Keys(timings),
+      (std::set<std::string>{"load", "features", "match", "pairwise", "bundle", "compose", "total",
+                             "compose_low_resolution", "compose_exposure", "compose_seams",
+                             "compose_warp", "compose_blend", "compose_output"}));
   for (const auto& item : timings.items()) EXPECT_TRUE(item.value().is_number()) << item.key();
   EXPECT_EQ(timings["total"].get<double>(), report.timings_s.total);
   EXPECT_EQ(timings["features"].get<double>(), report.timings_s.features);
