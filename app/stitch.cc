@@ -90,16 +90,7 @@ int RunStitchCommand(const StitchArgs& args) {
   }
 
   if (args.align.verbose) {
-    compose::ComposeTimings compose;
-    for (const pipeline::StitchedPanorama& pano : result.panoramas) {
-      const compose::ComposeTimings& t = pano.compose.timings;
-      compose.low_resolution += t.low_resolution;
-      compose.exposure += t.exposure;
-      compose.seams += t.seams;
-      compose.full_resolution += t.full_resolution;
-      compose.blend += t.blend;
-      compose.output += t.output;
-    }
+    const compose::ComposeTimings compose = pipeline::SumComposeTimings(result);
     PrintStageTimings(result.align.timings, &compose);
   }
 

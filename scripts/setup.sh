@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libopencv-dev libceres-dev libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-pil
-  hugin-tools enblend
+  hugin-tools enblend time
 )
 
 missing=()

@@ -120,17 +120,29 @@ report::Report MakeStitchReport(const RunStitchResult& result) {
     out.panoramas[k].projection =
         compose::ProjectionName(result.panoramas[k].compose.canvas.projection);
   }
+  const compose::ComposeTimings c = SumComposeTimings(result);
   report::Timings& t = out.timings_s;
-  for (const StitchedPanorama& panorama : result.panoramas) {
-    const compose::ComposeTimings& c = panorama.compose.timings;
-    t.compose_low_resolution += c.low_resolution;
-    t.compose_exposure += c.exposure;
-    t.compose_seams += c.seams;
-    t.compose_warp += c.full_resolution;
-    t.compose_blend += c.blend;
-    t.compose_output += c.output;
-  }
+  t.compose_low_resolution = c.low_resolution;
+  t.compose_exposure = c.exposure;
+  t.compose_seams = c.seams;
+  t.compose_warp = c.full_resolution;
+  t.compose_blend = c.blend;
+  t.compose_output = c.output;
   return out;
+}
+
+compose::ComposeTimings SumComposeTimings(const RunStitchResult& result) {
+  compose::ComposeTimings sum;
+  for (const StitchedPanorama& panorama : result.panoramas) {
+    const compose::ComposeTimings& t = panorama.compose.timings;
+    sum.low_resolution += t.low_resolution;
+    sum.exposure += t.exposure;
+    sum.seams += t.seams;
+    sum.full_resolution += t.full_resolution;
+    sum.blend += t.blend;
+    sum.output += t.output;
+  }
+  return sum;
 }
 
 }  // namespace plumb::pipeline

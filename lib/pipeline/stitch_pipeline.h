@@ -43,5 +43,7 @@ RunStitchResult RunStitch(const std::vector<std::filesystem::path>& images,
 
 // The report of a stitch: the alignment's, plus each panorama's output and projection.
 report::Report MakeStitchReport(const RunStitchResult& result);
+// Each compose stage's time summed over the panoramas.
+compose::ComposeTimings SumComposeTimings(const RunStitchResult& result);
 
 }  // namespace plumb::pipeline

@@ -30,12 +30,14 @@
 #include "lib/robust/pair_geometry.h"
 #include "tests/bench/bench_table.h"
 #include "tests/support/real_pairs.h"
+#include "tests/support/truth_errors.h"
 
 namespace plumb {
 namespace {
 
 using robust::CameraModel;
 using robust::PairGeometry;
+using testing::Median;
 using testing::RealPair;
 
 constexpr double kDistortedLambda = -0.2;
@@ -220,15 +222,6 @@ void BM_Pairwise(benchmark::State& state, const Case& c) {
       r.local_optimizations = g.local_optimizations;
     }
   }
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const size_t n = v.size();
-  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
-  const double upper = v[n / 2];
-  if (n % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + n / 2));
 }
 
 // Median over a pair's calls of one field.
