@@ -33,9 +33,15 @@ struct Yaw {
 struct YawFamily {
   Mat3 K0, K1, K2;
   Mat3 At(const Yaw& yaw) const { return K0 + yaw.c * K1 + yaw.s * K2; }
+  // Rows one and two of At(yaw): all the third equation reads.
+  Eigen::Matrix<double, 2, 3> TopRowsAt(const Yaw& yaw) const {
+    return K0.topRows<2>() + yaw.c * K1.topRows<2>() + yaw.s * K2.topRows<2>();
+  }
   // The same rotations with the yaw measured 90 degrees later: At(yaw) of the result equals
   // At(yaw + 90) of this one.
   YawFamily Rotated90() const { return {K0, K2, -K1}; }
+  // d/dt At(Compose(yaw, YawFromCayley(t))) at t = 0: the yaw advances by 2 t to first order.
+  Mat3 CayleyDerivativeAt(const Yaw& yaw) const { return 2.0 * (yaw.c * K2 - yaw.s * K1); }
   // M~(s) v as quadratics in s: C0 = K0 + K1, C1 = 2 K2, C2 = K0 - K1.
   QuadVec CayleyTimes(const Vec3& v) const;
   // The same for v = [x, y, 0] and for v = e_z (the third columns), without the zero products.
@@ -89,6 +95,8 @@ int RealRoots(const poly::Poly<N>& p, double* roots) {
     return poly::SolveCubic(p.c.data(), roots);
   } else if constexpr (N == 4) {
     return poly::SolveQuartic(p.c.data(), roots);
+  } else if constexpr (N <= poly::kMaxCriticalPointDegree) {
+    return poly::SolveByCriticalPoints(p.c.data(), N, roots);
   } else {
     return poly::SolveSturm(p.c.data(), N, roots);
   }
@@ -97,6 +105,10 @@ int RealRoots(const poly::Poly<N>& p, double* roots) {
 inline Yaw YawFromCayley(double s) {
   const double w = 1.0 / (1.0 + s * s);
   return {(1.0 - s * s) * w, 2.0 * s * w};
+}
+// The yaw a followed by b (angles add).
+inline Yaw Compose(const Yaw& a, const Yaw& b) {
+  return {a.c * b.c - a.s * b.s, a.s * b.c + a.c * b.s};
 }
 
 // Yaws of the real roots of build(family) -> poly::Poly<N>. When that polynomial has a root near
@@ -126,15 +138,19 @@ int CayleyYaws(const YawFamily& family, const Build& build, Yaw* yaws) {
   return count;
 }
 
-// The third equation N + z1 D = 0 evaluated at a known rotation M.
-inline void ThirdRowAt(const Mat3& M, const Vec2& x1, const Vec2& x2, double* N, double* D) {
-  const Vec3 m = M.col(0) * x1.x() + M.col(1) * x1.y();
-  const Vec3 n = M.col(2);
-  *N = x2.x() * m.y() - x2.y() * m.x();
-  *D = x2.x() * n.y() - x2.y() * n.x();
+// The third equation N + z1 D = 0 evaluated at a known rotation M; it reads only M's first two
+// rows, so M may be those rows alone (a 2 x 3 matrix).
+template <class Matrix>
+inline void ThirdRowAt(const Matrix& M, const Vec2& x1, const Vec2& x2, double* N, double* D) {
+  const double m_x = M(0, 0) * x1.x() + M(0, 1) * x1.y();
+  const double m_y = M(1, 0) * x1.x() + M(1, 1) * x1.y();
+  *N = x2.x() * m_y - x2.y() * m_x;
+  *D = x2.x() * M(1, 2) - x2.y() * M(0, 2);
 }
-// The z1 that the third equation gives for a known rotation M; false where it does not fix z1.
-inline bool DepthFromThirdRow(const Mat3& M, const Vec2& x1, const Vec2& x2, double* z1) {
+// The z1 that the third equation gives for a known rotation M (or its first two rows); false
+// where it does not fix z1.
+template <class Matrix>
+inline bool DepthFromThirdRow(const Matrix& M, const Vec2& x1, const Vec2& x2, double* z1) {
   double N, D;
   ThirdRowAt(M, x1, x2, &N, &D);
   // D is the third equation's sensitivity to z1; near zero the row says nothing about z1.
@@ -186,6 +202,52 @@ struct SecondCameraFit {
   bool SolveF(double* f2) const;                   // tau2 = 0.
   bool SolveFTau(double* f2, double* tau2) const;  // Both.
 };
+
+// Gauss-Newton on every equation of a sample, in a solver's own K unknowns (the first is the Cayley
+// increment t of the yaw, see YawFamily::CayleyDerivativeAt). The over-determined minimal solvers
+// satisfy only some equations exactly, so with noise their solution is not the least-squares one.
+// Residuals are rows one and two of r2 x m divided by m_z (m = M r1): y2 - z2 m_y / m_z and
+// z2 m_x / m_z - x2, the transfer error in image 2 in the sample's normalised pixels. Row three is
+// implied by them where z2 != 0 (x2 e1 + y2 e2 + z2 e3 = 0), so it adds nothing.
+template <int K>
+struct GaussNewton {
+  using Row = Eigen::Matrix<double, 1, K>;
+  using Vec = Eigen::Matrix<double, K, 1>;
+  Eigen::Matrix<double, K, K> JtJ = Eigen::Matrix<double, K, K>::Zero();
+  Vec Jtr = Vec::Zero();
+  // One correspondence: m = M r1 and its derivatives dm (3 x K); z2 and its derivatives dz2.
+  void Add(const Vec3& m, const Eigen::Matrix<double, 3, K>& dm, const Vec2& x2, double z2,
+           const Row& dz2) {
+    const double inverse_z = 1.0 / m.z();
+    const double u = m.x() * inverse_z, v = m.y() * inverse_z;
+    const Row du = (dm.row(0) - u * dm.row(2)) * inverse_z;
+    const Row dv = (dm.row(1) - v * dm.row(2)) * inverse_z;
+    const double e1 = x2.y() - z2 * v, e2 = z2 * u - x2.x();
+    const Row j1 = -(v * dz2 + z2 * dv), j2 = u * dz2 + z2 * du;
+    JtJ.noalias() += j1.transpose() * j1 + j2.transpose() * j2;
+    Jtr.noalias() += j1.transpose() * e1 + j2.transpose() * e2;
+  }
+  // The step minimising the linearised residuals; false when the system is singular.
+  bool Step(Vec* step) const {
+    if constexpr (K <= 4) {
+      // Eigen's closed-form fixed-size inverse: one division, no square roots.
+      Eigen::Matrix<double, K, K> inverse;
+      bool invertible = false;
+      JtJ.computeInverseWithCheck(inverse, invertible, 1e-300);
+      if (!invertible) return false;
+      *step = -(inverse * Jtr);
+    } else {
+      const Eigen::LLT<Eigen::Matrix<double, K, K>> llt(JtJ);
+      if (llt.info() != Eigen::Success) return false;
+      *step = -llt.solve(Jtr);
+    }
+    return step->allFinite();
+  }
+};
+// Gauss-Newton iterations per feasible root: the minimal solution is within the noise of the
+// least-squares one, and one step takes it most of the way (a second one gains 0.2-1% in the
+// noisy battery's 5% fractions).
+constexpr int kRefinementSteps = 1;
 
 // Appends the model with relative rotation M: intrinsics in pixels, lambdas in the CONVENTIONS
 // scale.

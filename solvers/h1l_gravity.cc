@@ -65,9 +65,11 @@ int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Vec2& x2_px, Stit
   cayley::Yaw yaws[cayley::kMaxYaws];
   const int count = cayley::CayleyYaws<4>(family, build, yaws);
   for (int i = 0; i < count; ++i) {
-    const Mat3 M = family.At(yaws[i]);
+    // Most roots put a ray behind a camera: z1 and z2 reject them before the rotation is built.
     double z1;
-    if (cayley::DepthFromThirdRow(M, x1, x2, &z1)) emit(yaws[i], M, (z1 - 1.0) * inverse_a);
+    if (!cayley::DepthFromThirdRow(family.TopRowsAt(yaws[i]), x1, x2, &z1)) continue;
+    if (!(z1 > 0) || !(alpha + beta * z1 > 0)) continue;
+    emit(yaws[i], family.At(yaws[i]), (z1 - 1.0) * inverse_a);
   }
   return out->size;
 }

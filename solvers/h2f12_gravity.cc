@@ -24,6 +24,27 @@ bool SolveIdentity(const Vec2* x1, const Vec2* x2, double* f1, double* f2) {
   return true;
 }
 
+// Gauss-Newton in (t, f1, f2) over rows one and two of both points.
+void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, cayley::Yaw* yaw,
+            Mat3* M, double* f1, double* f2) {
+  for (int step_index = 0; step_index < cayley::kRefinementSteps; ++step_index) {
+    const Mat3 dM = family.CayleyDerivativeAt(*yaw);
+    cayley::GaussNewton<3> gn;
+    for (int j = 0; j < 2; ++j) {
+      const Vec3 r1(x1[j].x(), x1[j].y(), *f1);
+      Mat3 dm;
+      dm << dM * r1, M->col(2), Vec3::Zero();
+      gn.Add(*M * r1, dm, x2[j], *f2, Eigen::RowVector3d(0, 0, 1));
+    }
+    Vec3 step;
+    if (!gn.Step(&step)) return;
+    *yaw = cayley::Compose(*yaw, cayley::YawFromCayley(step[0]));
+    *M = family.At(*yaw);
+    *f1 += step[1];
+    *f2 += step[2];
+  }
+}
+
 }  // namespace
 
 int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
@@ -37,13 +58,19 @@ int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2]
   if (!((x1[1] - x1[0]).squaredNorm() > 1e-18)) return 0;
 
   const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  const auto emit = [&](const cayley::Yaw& yaw, const Mat3& M, double f1, double f2) {
-    if (!(f1 > 0) || !(f2 > 0)) return;
+  const auto feasible = [&](const Mat3& M, double f1, double f2) {
+    if (!(f1 > 0) || !(f2 > 0)) return false;
     for (int j = 0; j < 2; ++j) {
       const Vec3 r1(x1[j].x(), x1[j].y(), f1), r2(x2[j].x(), x2[j].y(), f2);
-      if (!cayley::RaysAgree(M, r1, r2)) return;
+      if (!cayley::RaysAgree(M, r1, r2)) return false;
     }
-    cayley::EmitModel(M, yaw, f1 * scale, f2 * scale, 0, 0, out);
+    return true;
+  };
+  // Only feasible roots are refined; the refined solution must stay feasible.
+  const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f1, double f2) {
+    if (!feasible(M, f1, f2)) return;
+    Refine(family, x1, x2, &yaw, &M, &f1, &f2);
+    if (feasible(M, f1, f2)) cayley::EmitModel(M, yaw, f1 * scale, f2 * scale, 0, 0, out);
   };
 
   if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {

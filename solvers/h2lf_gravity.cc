@@ -38,6 +38,27 @@ int SolveIdentity(const Vec2* x1, const Vec2* x2, FocalTau out[2]) {
   return count;
 }
 
+// Gauss-Newton in (t, f, tau) over rows one and two of both points (a, b: squared radii).
+void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, const double* a,
+            const double* b, cayley::Yaw* yaw, Mat3* M, double* f, double* tau) {
+  for (int step_index = 0; step_index < cayley::kRefinementSteps; ++step_index) {
+    const Mat3 dM = family.CayleyDerivativeAt(*yaw);
+    cayley::GaussNewton<3> gn;
+    for (int j = 0; j < 2; ++j) {
+      const Vec3 r1(x1[j].x(), x1[j].y(), *f + *tau * a[j]);
+      Mat3 dm;
+      dm << dM * r1, M->col(2), a[j] * M->col(2);
+      gn.Add(*M * r1, dm, x2[j], *f + *tau * b[j], Eigen::RowVector3d(0, 1, b[j]));
+    }
+    Vec3 step;
+    if (!gn.Step(&step)) return;
+    *yaw = cayley::Compose(*yaw, cayley::YawFromCayley(step[0]));
+    *M = family.At(*yaw);
+    *f += step[1];
+    *tau += step[2];
+  }
+}
+
 }  // namespace
 
 int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
@@ -55,13 +76,20 @@ int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
   const double lambda_from_mu = g.distortion_scale_px * g.distortion_scale_px / (scale * scale);
 
   const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  const auto emit = [&](const cayley::Yaw& yaw, const Mat3& M, double f, double tau) {
-    if (!(f > 0)) return;
+  const auto feasible = [&](const Mat3& M, double f, double tau) {
+    if (!(f > 0)) return false;
     for (int j = 0; j < 2; ++j) {
       const Vec3 r1(x1[j].x(), x1[j].y(), f + tau * a[j]);
       const Vec3 r2(x2[j].x(), x2[j].y(), f + tau * b[j]);
-      if (!cayley::RaysAgree(M, r1, r2)) return;
+      if (!cayley::RaysAgree(M, r1, r2)) return false;
     }
+    return true;
+  };
+  // Only feasible roots are refined; the refined solution must stay feasible.
+  const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f, double tau) {
+    if (!feasible(M, f, tau)) return;
+    Refine(family, x1, x2, a, b, &yaw, &M, &f, &tau);
+    if (!feasible(M, f, tau)) return;
     const double lambda = tau / f * lambda_from_mu;
     cayley::EmitModel(M, yaw, f * scale, f * scale, lambda, lambda, out);
   };
@@ -101,14 +129,15 @@ int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
   cayley::Yaw yaws[cayley::kMaxYaws];
   const int count = cayley::CayleyYaws<6>(family, build, yaws);
   for (int i = 0; i < count; ++i) {
-    const Mat3 M = family.At(yaws[i]);
+    // Roots with a ray behind camera 1 are rejected before the rotation is built.
+    const Eigen::Matrix<double, 2, 3> top = family.TopRowsAt(yaws[i]);
     double z1[2];
-    if (!cayley::DepthFromThirdRow(M, x1[0], x2[0], &z1[0]) ||
-        !cayley::DepthFromThirdRow(M, x1[1], x2[1], &z1[1])) {
+    if (!cayley::DepthFromThirdRow(top, x1[0], x2[0], &z1[0]) ||
+        !cayley::DepthFromThirdRow(top, x1[1], x2[1], &z1[1]) || !(z1[0] > 0) || !(z1[1] > 0)) {
       continue;
     }
     const double tau = (z1[1] - z1[0]) / (a[1] - a[0]);
-    emit(yaws[i], M, z1[0] - tau * a[0], tau);
+    emit(yaws[i], family.At(yaws[i]), z1[0] - tau * a[0], tau);
   }
   return out->size;
 }

@@ -3,6 +3,40 @@
 #include "solvers/cayley_yaw.h"
 
 namespace plumb {
+namespace {
+
+// The unknowns after the yaw: z1 = f1 + tau1 a, z2 = f2 + tau2 b.
+struct Intrinsics {
+  double f1, tau1, f2, tau2;
+};
+
+// Gauss-Newton in (t, f1, tau1, f2, tau2) over rows one and two of the three points.
+void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, const double* a,
+            const double* b, cayley::Yaw* yaw, Mat3* M, Intrinsics* p) {
+  using Row = cayley::GaussNewton<5>::Row;
+  for (int step_index = 0; step_index < cayley::kRefinementSteps; ++step_index) {
+    const Mat3 dM = family.CayleyDerivativeAt(*yaw);
+    cayley::GaussNewton<5> gn;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 r1(x1[k].x(), x1[k].y(), p->f1 + p->tau1 * a[k]);
+      Eigen::Matrix<double, 3, 5> dm;
+      dm << dM * r1, M->col(2), a[k] * M->col(2), Vec3::Zero(), Vec3::Zero();
+      Row dz2;
+      dz2 << 0, 0, 0, 1, b[k];
+      gn.Add(*M * r1, dm, x2[k], p->f2 + p->tau2 * b[k], dz2);
+    }
+    cayley::GaussNewton<5>::Vec step;
+    if (!gn.Step(&step)) return;
+    *yaw = cayley::Compose(*yaw, cayley::YawFromCayley(step[0]));
+    *M = family.At(*yaw);
+    p->f1 += step[1];
+    p->tau1 += step[2];
+    p->f2 += step[3];
+    p->tau2 += step[4];
+  }
+}
+
+}  // namespace
 
 int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], const Vec2 x2_px[3],
                      StitchModels* out) {
@@ -48,13 +82,26 @@ int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], const Vec2 x2_px
 
   const double lambda1_from_mu = g.distortion_scale_px * g.distortion_scale_px / (scale * scale);
   const double lambda2_from_mu = g.Scale2() * g.Scale2() / (scale * scale);
+  const auto feasible = [&](const Mat3& M, const Intrinsics& p) {
+    if (!(p.f1 > 0) || !(p.f2 > 0)) return false;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 r1(x1[k].x(), x1[k].y(), p.f1 + p.tau1 * a[k]);
+      const Vec3 r2(x2[k].x(), x2[k].y(), p.f2 + p.tau2 * b[k]);
+      if (!cayley::RaysAgree(M, r1, r2)) return false;
+    }
+    return true;
+  };
   for (int i = 0; i < count; ++i) {
-    const Mat3 M = family.At(yaws[i]);
-    // f1, tau1: the line z1 = f1 + tau1 a through the three (a_k, z1_k), by least squares.
+    // f1, tau1: the line z1 = f1 + tau1 a through the three (a_k, z1_k), by least squares. Roots
+    // with a ray behind camera 1 are rejected before the rotation is built.
+    const Eigen::Matrix<double, 2, 3> top = family.TopRowsAt(yaws[i]);
     double z1[3];
     bool ok = true;
-    for (int k = 0; k < 3 && ok; ++k) ok = cayley::DepthFromThirdRow(M, x1[k], x2[k], &z1[k]);
+    for (int k = 0; k < 3 && ok; ++k) {
+      ok = cayley::DepthFromThirdRow(top, x1[k], x2[k], &z1[k]) && z1[k] > 0;
+    }
     if (!ok) continue;
+    const Mat3 M = family.At(yaws[i]);
     const double mean_a = (a[0] + a[1] + a[2]) / 3, mean_z = (z1[0] + z1[1] + z1[2]) / 3;
     double saa = 0, saz = 0;
     for (int k = 0; k < 3; ++k) {
@@ -64,21 +111,17 @@ int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], const Vec2 x2_px
     if (!(saa > 1e-18)) continue;
     const double tau1 = saz / saa, f1 = mean_z - tau1 * mean_a;
     if (!(f1 > 0)) continue;
-    Vec3 r1[3];
     cayley::SecondCameraFit fit;
-    for (int k = 0; k < 3; ++k) {
-      r1[k] = Vec3(x1[k].x(), x1[k].y(), f1 + tau1 * a[k]);
-      fit.Add(M, r1[k], x2[k]);
-    }
-    double f2, tau2;
-    if (!fit.SolveFTau(&f2, &tau2) || !(f2 > 0)) continue;
-    for (int k = 0; k < 3 && ok; ++k) {
-      const Vec3 r2(x2[k].x(), x2[k].y(), f2 + tau2 * b[k]);
-      ok = cayley::RaysAgree(M, r1[k], r2);
-    }
-    if (!ok) continue;
-    cayley::EmitModel(M, yaws[i], f1 * scale, f2 * scale, tau1 / f1 * lambda1_from_mu,
-                      tau2 / f2 * lambda2_from_mu, out);
+    for (int k = 0; k < 3; ++k) fit.Add(M, Vec3(x1[k].x(), x1[k].y(), f1 + tau1 * a[k]), x2[k]);
+    Intrinsics p{f1, tau1, 0, 0};
+    if (!fit.SolveFTau(&p.f2, &p.tau2) || !feasible(M, p)) continue;
+    // Only feasible roots are refined; the refined solution must stay feasible.
+    cayley::Yaw yaw = yaws[i];
+    Mat3 M_refined = M;
+    Refine(family, x1, x2, a, b, &yaw, &M_refined, &p);
+    if (!feasible(M_refined, p)) continue;
+    cayley::EmitModel(M_refined, yaw, p.f1 * scale, p.f2 * scale, p.tau1 / p.f1 * lambda1_from_mu,
+                      p.tau2 / p.f2 * lambda2_from_mu, out);
   }
   return out->size;
 }

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "solvers/poly/closed_form.h"
+
 namespace plumb::poly {
 namespace {
 
@@ -34,6 +36,12 @@ constexpr int kMaxRefineIterations = 100;
 // kResidualUlps are artefacts. A cluster is narrower than kClusterFraction of the distance to
 // the neighbouring roots.
 constexpr double kMultipleRootUlps = 2.0;
+// SolveByCriticalPoints: a critical point with |p| within kDoubleRootUlps * eps of its rounding
+// scale is a double root (the closed forms' rule: rounding moved it into the complex plane).
+constexpr double kDoubleRootUlps = 32.0;
+// Its critical points are solved to about 2^-40 (relative): enough to tell the sign of p between
+// roots, and to find p within rounding of zero at a double root.
+constexpr double kLooseConvergence = 0x1p-20;
 constexpr double kResidualUlps = 1024.0;
 constexpr double kDerivativeUlps = 64.0;
 constexpr double kClusterFraction = 0x1p-10;
@@ -814,10 +822,100 @@ int SturmRoots(const double* p, double* roots) {
   return Verify(on_p, chain.square_free, roots, found);
 }
 
-}  // namespace
+// The root of p (degree N) in (lo, hi), where p is monotone and f_lo = p(lo), f_hi = p(hi) differ
+// in sign, both ends critical points of p or the bound +-1. The start is the second-order Taylor
+// estimate from the end with the smaller |p| (at a critical point p' = 0, so the root is about
+// sqrt(-2 p / p'') away, where Newton would shoot out), then Newton, a step that leaves the
+// bracket replaced by bisection. Once a step is below `converged` relative to x, one more leaves
+// an error of about its square: 2^-26 gives full precision, a looser value suffices for critical
+// points, which only have to tell the sign of p between roots.
+template <int N>
+double MonotoneRoot(const double* p, double lo, double hi, double f_lo, double f_hi,
+                    double converged) {
+  const bool lo_negative = f_lo < 0.0;
+  const bool from_lo = std::abs(f_lo) <= std::abs(f_hi);
+  const double end = from_lo ? lo : hi;
+  double f, df, ddf;
+  HornerWithTwoDerivatives<N>(p, end, &f, &df, &ddf);
+  // f + df h + ddf h^2 / 2 = 0, the root h on the side of the interval (df and h of one sign
+  // relative to f when the end is not critical).
+  const double disc = df * df - 2.0 * f * ddf;
+  double x;
+  if (disc >= 0.0 && ddf != 0.0) {
+    const double root = std::sqrt(disc);
+    const double h1 = (-df + root) / ddf, h2 = (-df - root) / ddf;
+    const double h = from_lo ? (h1 > 0 && (h2 <= 0 || h1 < h2) ? h1 : h2)
+                             : (h1 < 0 && (h2 >= 0 || h1 > h2) ? h1 : h2);
+    x = end + h;
+  } else {
+    x = end - f / df;
+  }
+  if (!(x > lo && x < hi)) x = lo - f_lo * (hi - lo) / (f_hi - f_lo);
+  if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+  bool last_step_small = false;
+  for (int it = 0; it < kMaxRefineIterations; ++it) {
+    HornerWithDerivative(p, N, x, &f, &df);
+    if (f == 0.0) return x;
+    if ((f < 0.0) == lo_negative) {
+      lo = x;
+    } else {
+      hi = x;
+    }
+    const double step = f / df;
+    double xn = x - step;
+    // A step at rounding level may land on a bracket end that x itself just became.
+    if (std::abs(step) <= 4.0 * kEps * std::abs(x)) return xn;
+    const bool inside = xn > lo && xn < hi;
+    if (!inside) xn = 0.5 * (lo + hi);
+    if (inside && last_step_small) return xn;
+    last_step_small = inside && std::abs(xn - x) <= converged * std::abs(xn);
+    if (xn == x || !(xn > lo && xn < hi)) return xn;  // The bracket is down to adjacent doubles.
+    x = xn;
+  }
+  return x;
+}
 
-int SolveSturm(const double* c, int degree, double* roots) {
-  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxSturmDegree) return 0;
+// Distinct real roots of p (degree N >= 5, p[N] != 0, all roots inside (-1, 1)), ascending, by
+// its critical points: the real roots of p' (the same way, down to the closed-form quartic) cut
+// (-1, 1) into intervals on which p is monotone, so an interval whose ends differ in sign holds
+// exactly one root; one without a sign change holds none. A critical point where p is within
+// rounding of zero is a multiple root. No chain and no counts: one closed-form quartic and a
+// Newton solve per sign change. `converged` as in MonotoneRoot.
+template <int N>
+int CriticalPointRoots(const double* p, double* roots, double converged = 0x1p-26) {
+  double dp[N];
+  for (int i = 0; i < N; ++i) dp[i] = (i + 1) * p[i + 1];
+  double critical[N];
+  int m;
+  if constexpr (N == 5) {
+    m = SolveQuartic(dp, critical);
+  } else {
+    m = CriticalPointRoots<N - 1>(dp, critical, kLooseConvergence);
+  }
+  int found = 0;
+  double x_prev = -1.0, f_prev = Horner(p, N, x_prev);
+  for (int i = 0; i <= m; ++i) {
+    const double x = i < m ? critical[i] : 1.0;
+    if (!(x > x_prev) || x > 1.0) continue;  // Outside the root bound, or a repeat.
+    double f = Horner(p, N, x);
+    if (i < m && WithinRounding(p, N, x, kDoubleRootUlps)) {
+      roots[found++] = x;
+      f = 0.0;  // Neither neighbouring interval counts it again.
+    } else if ((f_prev < 0.0 && f > 0.0) || (f_prev > 0.0 && f < 0.0)) {
+      roots[found++] = MonotoneRoot<N>(p, x_prev, x, f_prev, f, converged);
+    }
+    x_prev = x;
+    f_prev = f;
+  }
+  return found;
+}
+
+// The scaled front end of both solvers: finiteness, degree drop, exact zero roots, and the
+// substitution x = 2^E t (2^E a root bound) with coefficients scaled to max-norm in [1, 2), both
+// by exact powers of two, so that neither changes a digit and the roots of t lie in (-1, 1).
+// solve(p, m, roots) finds those of the scaled polynomial of degree m >= 2.
+template <class Solve>
+int SolveScaled(const double* c, int degree, double* roots, const Solve& solve) {
   double finite = 0.0;
   for (int i = 0; i <= degree; ++i) finite += c[i] * 0.0;  // NaN iff a c[i] is NaN or infinite.
   if (finite != 0.0) return 0;
@@ -834,10 +932,6 @@ int SolveSturm(const double* c, int degree, double* roots) {
   if (m == 1) {
     roots[found++] = -c[low] / c[low + 1];
   } else if (m >= 2) {
-    // Substitute x = 2^E t with 2^E a root bound, so that all roots lie in (-1, 1), and scale the
-    // coefficients to max-norm in [1, 2): both by exact powers of two (no overflow), so
-    // that neither the scale of x nor that of c changes a digit and the chain's tolerances are
-    // relative to a polynomial of unit size.
     const int e = RootBoundExponent(c + low, m);
     int top = std::numeric_limits<int>::min();
     for (int i = 0; i <= m; ++i) {
@@ -846,29 +940,7 @@ int SolveSturm(const double* c, int degree, double* roots) {
     }
     double p[kMaxN + 1];
     for (int i = 0; i <= m; ++i) p[i] = TimesPowerOfTwo(c[low + i], i * e - top);
-    switch (m) {
-      case 2:
-        found = SturmRoots<2>(p, roots);
-        break;
-      case 3:
-        found = SturmRoots<3>(p, roots);
-        break;
-      case 4:
-        found = SturmRoots<4>(p, roots);
-        break;
-      case 5:
-        found = SturmRoots<5>(p, roots);
-        break;
-      case 6:
-        found = SturmRoots<6>(p, roots);
-        break;
-      case 7:
-        found = SturmRoots<7>(p, roots);
-        break;
-      case 8:
-        found = SturmRoots<8>(p, roots);
-        break;
-    }
+    found = solve(p, m, roots);
     for (int i = 0; i < found; ++i) roots[i] = TimesPowerOfTwo(roots[i], e);
   }
   // Insert the zero root (p(0) = p[0] != 0, so it is not among the others) and sort.
@@ -885,6 +957,50 @@ int SolveSturm(const double* c, int degree, double* roots) {
     if (unique == 0 || roots[i] != roots[unique - 1]) roots[unique++] = roots[i];
   }
   return unique;
+}
+
+}  // namespace
+
+int SolveSturm(const double* c, int degree, double* roots) {
+  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxSturmDegree) return 0;
+  return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
+    switch (m) {
+      case 2:
+        return SturmRoots<2>(p, out);
+      case 3:
+        return SturmRoots<3>(p, out);
+      case 4:
+        return SturmRoots<4>(p, out);
+      case 5:
+        return SturmRoots<5>(p, out);
+      case 6:
+        return SturmRoots<6>(p, out);
+      case 7:
+        return SturmRoots<7>(p, out);
+      case 8:
+        return SturmRoots<8>(p, out);
+    }
+    return 0;
+  });
+}
+
+int SolveByCriticalPoints(const double* c, int degree, double* roots) {
+  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxCriticalPointDegree) return 0;
+  return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
+    switch (m) {
+      case 2:
+        return SolveQuadratic(p, out);
+      case 3:
+        return SolveCubic(p, out);
+      case 4:
+        return SolveQuartic(p, out);
+      case 5:
+        return CriticalPointRoots<5>(p, out);
+      case 6:
+        return CriticalPointRoots<6>(p, out);
+    }
+    return 0;
+  });
 }
 
 }  // namespace plumb::poly

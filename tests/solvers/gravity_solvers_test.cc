@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <string>
@@ -50,26 +51,17 @@ TEST_P(GravitySolverTest, NoisyProblemsStayClose) {
   o.pixel_noise_px = 1.0;
   o.min_relative_yaw_deg = 10.0;
   const BatteryStats s = RunBattery(GetParam(), o, 4000, 12);
+  std::printf("%s: %s\n", traits().name, s.Summary().c_str());
   SCOPED_TRACE(s.Summary());
   EXPECT_EQ(s.nan_models, 0);
   EXPECT_GE(static_cast<double>(s.with_solution) / s.problems, 0.90);
   // H1f(G) is exactly determined and meets 90% (0.956 here, as the maximum-likelihood estimate
-  // from the same sample). The over-determined solvers solve a subset of their equations exactly
-  // and use the last one only to reject roots: 0.886, 0.833 and 0.743 here, where the
-  // maximum-likelihood estimate from the same sample reaches 0.970, 0.968 and 0.888
-  // (docs/solvers.md). The bounds hold today's figures; robust estimation refines on all inliers.
-  const double min_focal_within_5pct = [&] {
-    switch (GetParam()) {
-      case GravitySolver::kH2f12:
-        return 0.86;
-      case GravitySolver::kH2lf:
-        return 0.80;
-      case GravitySolver::kH3l12f12:
-        return 0.70;
-      default:
-        return 0.90;
-    }
-  }();
+  // from the same sample). The over-determined solvers refine each feasible root by one
+  // Gauss-Newton step over all sample equations: H2f12(G) 0.945 (0.886 without it), H2lambda-f(G)
+  // 0.908 (0.833) and H3lambda12-f12(G) 0.844 (0.743). The maximum-likelihood estimate from the
+  // same 3-point sample reaches only 0.888 for H3lambda12-f12(G), so 90% is out of reach for any
+  // estimate from that sample (docs/solvers.md): its bound holds today's figure.
+  const double min_focal_within_5pct = GetParam() == GravitySolver::kH3l12f12 ? 0.83 : 0.90;
   if (traits().estimates_focal) {
     EXPECT_GE(s.focal_within_5pct, min_focal_within_5pct);
   }

@@ -1,0 +1,117 @@
+// SolveByCriticalPoints against polynomials of degree 2..6 built from known roots (expanded in
+// long double), on fixed seeds, and against SolveSturm on the same inputs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "solvers/poly/sturm.h"
+#include "tests/support/polynomial_roots.h"
+
+namespace plumb::poly {
+namespace {
+
+using plumb::testing::Expand;
+using plumb::testing::RandomComplex;
+using plumb::testing::RandomLead;
+using plumb::testing::SeparatedRoots;
+using plumb::testing::Tolerance;
+
+::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
+                                      double relative) {
+  std::sort(expected.begin(), expected.end());
+  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+  if (n != static_cast<int>(expected.size())) {
+    auto failure = ::testing::AssertionFailure();
+    failure << "found " << n << " roots, expected " << expected.size() << ":";
+    for (int i = 0; i < n; ++i) failure << " " << found[i];
+    return failure;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (i > 0 && !(found[i] > found[i - 1])) return ::testing::AssertionFailure() << "not sorted";
+    if (!(std::abs(found[i] - expected[i]) <= Tolerance(relative, expected[i]))) {
+      return ::testing::AssertionFailure() << "root " << expected[i] << " found as " << found[i];
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+int Solve(const std::vector<double>& c, double* roots) {
+  return SolveByCriticalPoints(c.data(), static_cast<int>(c.size()) - 1, roots);
+}
+
+class CriticalPointsTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(CriticalPointsTest, RandomSeparatedRealRoots) {
+  const int degree = GetParam();
+  std::mt19937_64 rng(100 + degree);
+  std::uniform_real_distribution<double> log_scale(-3.0, 3.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double scale = std::pow(10.0, log_scale(rng));
+    std::vector<double> roots = SeparatedRoots(degree, 4.0, 0.5, rng);
+    for (double& r : roots) r *= scale;
+    double found[kMaxCriticalPointDegree];
+    const int n = Solve(Expand(roots, {}, RandomLead(rng)), found);
+    for (int i = 0; i < n; ++i) found[i] /= scale;
+    for (double& r : roots) r /= scale;
+    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
+  }
+}
+
+TEST_P(CriticalPointsTest, RealRootsMixedWithComplexPairs) {
+  const int degree = GetParam();
+  std::mt19937_64 rng(200 + degree);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int num_pairs = 1 + static_cast<int>(rng() % (degree / 2));
+    const std::vector<double> roots = SeparatedRoots(degree - 2 * num_pairs, 4.0, 0.5, rng);
+    std::vector<std::complex<double>> pairs;
+    for (int i = 0; i < num_pairs; ++i) pairs.push_back(RandomComplex(4.0, 0.2, rng));
+    double found[kMaxCriticalPointDegree];
+    const int n = Solve(Expand(roots, pairs, RandomLead(rng)), found);
+    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
+  }
+}
+
+TEST_P(CriticalPointsTest, CloseAndDoubleRoots) {
+  const int degree = GetParam();
+  std::mt19937_64 rng(300 + degree);
+  for (int trial = 0; trial < 500; ++trial) {
+    std::vector<double> roots = SeparatedRoots(degree - 1, 4.0, 0.5, rng);
+    // A pair 1e-4 apart (both found), then an exact double root (found once).
+    std::vector<double> close = roots;
+    close.push_back(roots[0] + 1e-4);
+    double found[kMaxCriticalPointDegree];
+    int n = Solve(Expand(close, {}, RandomLead(rng)), found);
+    ASSERT_TRUE(RootsMatch(found, n, close, 1e-6)) << "close, trial " << trial;
+    // The closed forms (degree <= 4) promise a repeated root at least once: closed_form_test.
+    if (degree < 5) continue;
+    std::vector<double> twice = roots;
+    twice.push_back(roots[0]);
+    n = Solve(Expand(twice, {}, RandomLead(rng)), found);
+    ASSERT_TRUE(RootsMatch(found, n, twice, 1e-6)) << "double, trial " << trial;
+  }
+}
+
+TEST_P(CriticalPointsTest, RootAtZeroAndInvalidInput) {
+  const int degree = GetParam();
+  std::mt19937_64 rng(400 + degree);
+  std::vector<double> roots = SeparatedRoots(degree - 1, 4.0, 0.5, rng);
+  for (double& r : roots) r += r > 0 ? 1.0 : -1.0;  // Away from zero.
+  roots.push_back(0.0);
+  std::vector<double> c = Expand(roots, {}, 1.0);
+  c[0] = 0.0;
+  double found[kMaxCriticalPointDegree];
+  EXPECT_TRUE(RootsMatch(found, Solve(c, found), roots, 1e-9));
+  c[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(Solve(c, found), 0);
+  EXPECT_EQ(SolveByCriticalPoints(c.data(), 7, found), 0);  // Beyond the supported degree.
+}
+
+INSTANTIATE_TEST_SUITE_P(Degrees, CriticalPointsTest, ::testing::Values(2, 3, 4, 5, 6));
+
+}  // namespace
+}  // namespace plumb::poly
