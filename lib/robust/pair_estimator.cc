@@ -13,6 +13,7 @@
 #include "solvers/h2lf_gravity.h"
 #include "solvers/h3f12.h"
 #include "solvers/h3l12f12_gravity.h"
+#include "solvers/h3lf.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
 #include "solvers/h6l12.h"
@@ -44,8 +45,9 @@ PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
     case CameraModel::kVaryingFocal:
       return Baseline::kH3f12;
     case CameraModel::kDistortion:
-    case CameraModel::kFocalDistortion:
       return Baseline::kH5l;
+    case CameraModel::kFocalDistortion:
+      return Baseline::kH3lf;
     case CameraModel::kVarying:
       return Baseline::kH6l12;
   }
@@ -59,6 +61,7 @@ int PairEstimator::SampleSize() const {
       case Baseline::kH2f:
         return 2;
       case Baseline::kH3f12:
+      case Baseline::kH3lf:
         return 3;
       case Baseline::kH5l:
         return 5;
@@ -91,6 +94,8 @@ const char* PairEstimator::SolverName() const {
         return "h2f";
       case Baseline::kH3f12:
         return "h3f12";
+      case Baseline::kH3lf:
+        return "h3lf";
       case Baseline::kH5l:
         return "h5l";
       case Baseline::kH6l12:
@@ -167,6 +172,9 @@ int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* mo
     case Baseline::kH3f12:
       h3f12(x1, x2, &solutions);
       break;
+    case Baseline::kH3lf:
+      h3lf(data_.scales.s1, x1, x2, &solutions);
+      break;
     case Baseline::kH5l:
       h5l(data_.scales.s1, x1, x2, &solutions);
       break;
@@ -195,7 +203,8 @@ int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* mo
       model.R_2_from_1 = s.R_2_from_1;
       model.f1 = s.f1;
       model.f2 = s.f2;
-      model.lambda1 = model.lambda2 = 0;
+      model.lambda1 = s.lambda1;  // 0 but for h3lf.
+      model.lambda2 = s.lambda2;
     }
     ToCameraModel(&model);
     model.yaw_rad = YawBetweenAlignments(gravity_.R1_align, gravity_.R2_align, model.R_2_from_1);

@@ -1,6 +1,6 @@
 // The estimator that EstimateRobust (lib/robust/ransac.h) runs on one image pair: gravity minimal
 // solvers chosen by the camera model, or when a pair has no gravity the baselines of issue 7
-// (calibrated: h2, focal: h2f, varying focal: h3f12, distortion and focal + distortion: h5l,
+// (calibrated: h2, focal: h2f, varying focal: h3f12, distortion: h5l, focal + distortion: h3lf,
 // varying: h6l12; h4 with focal extraction for a calibrated pair without a known focal), the
 // symmetric transfer error through the division model, and Levenberg-Marquardt refinement in the
 // model's own parameters: inside local optimisation the yaw (gravity fixed) or, without gravity,
@@ -57,7 +57,7 @@ class PairEstimator {
   const char* SolverName() const;  // The minimal solver's function name.
 
  private:
-  enum class Baseline { kH2, kH2f, kH3f12, kH5l, kH6l12, kH4 };
+  enum class Baseline { kH2, kH2f, kH3f12, kH3lf, kH5l, kH6l12, kH4 };
   Baseline NonGravitySolver() const;
   int SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* models, int capacity) const;
   // The model of a rotation homography H (undistorted centred pixels) with its focals (known, or

@@ -109,13 +109,14 @@ struct Case {
     } else if (minimal_camera) {
       suffix = std::string("+") + robust::CameraModelName(camera) + "_ls";
     }
-    // Without gravity one solver serves several camera models (h5l: distortion, focal+distortion).
+    // Without gravity one solver may serve several camera models (h5l, h6l12).
     const std::string camera_name =
         use_gravity ? "" : std::string("/no_gravity_") + robust::CameraModelName(camera);
     return std::string("pairwise/") + solver + suffix + camera_name + "/" +
            ConditionName(condition);
   }
-  // The table's solver column: the non-gravity rows name the camera model, as h5l serves two.
+  // The table's solver column: the non-gravity rows name the camera model (one solver may serve
+  // several).
   std::string Label(const std::string& reported_solver) const {
     std::string label = reported_solver;
     if (!use_gravity)
@@ -146,10 +147,11 @@ const std::vector<Case>& Cases() {
       {"h2lf_gravity", CameraModel::kFocalDistortion, true, kDistorted},
       {"h3l12f12_gravity", CameraModel::kVarying, true, kDistorted},
       {"h5l", CameraModel::kDistortion, false, kDistorted},
-      {"h5l", CameraModel::kFocalDistortion, false, kDistorted},
+      {"h3lf", CameraModel::kFocalDistortion, false, kDistorted},
+      {"h5l", CameraModel::kFocalDistortion, false, kDistorted, CameraModel::kDistortion},
       {"h6l12", CameraModel::kFocalDistortion, false, kDistorted, CameraModel::kVarying},
       {"h6l12", CameraModel::kVarying, false, kDistorted},
-      // The minimal solvers plumb align uses without gravity: lambda from the least squares.
+      // Undistorted samples, lambda from the least squares.
       {"h2f", CameraModel::kFocalDistortion, false, kDistorted, CameraModel::kFocal},
       {"h3f12", CameraModel::kVarying, false, kDistorted, CameraModel::kVaryingFocal},
   };

@@ -137,9 +137,9 @@ TEST(PairGeometryTest, NonGravityBaselinesRecoverRotationAndFocalAtFiftyPercentO
     const char* solver;
   };
   const Expected cases[] = {
-      {CameraModel::kCalibrated, "h2"},       {CameraModel::kFocal, "h2f"},
-      {CameraModel::kVaryingFocal, "h3f12"},  {CameraModel::kDistortion, "h5l"},
-      {CameraModel::kFocalDistortion, "h5l"}, {CameraModel::kVarying, "h6l12"}};
+      {CameraModel::kCalibrated, "h2"},        {CameraModel::kFocal, "h2f"},
+      {CameraModel::kVaryingFocal, "h3f12"},   {CameraModel::kDistortion, "h5l"},
+      {CameraModel::kFocalDistortion, "h3lf"}, {CameraModel::kVarying, "h6l12"}};
   std::mt19937_64 rng(13);
   for (const Expected& c : cases) {
     SCOPED_TRACE(CameraModelName(c.camera));
