@@ -47,4 +47,25 @@ std::complex<double> RandomComplex(double range, double min_imag, std::mt19937_6
   return {re(rng), im(rng)};
 }
 
+::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
+                                      double relative) {
+  std::sort(expected.begin(), expected.end());
+  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+  if (n != static_cast<int>(expected.size())) {
+    auto failure = ::testing::AssertionFailure();
+    failure << "found " << n << " roots, expected " << expected.size() << ":";
+    for (int i = 0; i < n; ++i) failure << " " << found[i];
+    return failure;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (i > 0 && !(found[i] > found[i - 1])) return ::testing::AssertionFailure() << "not sorted";
+    const double error = std::abs(found[i] - expected[i]);
+    if (!(error <= Tolerance(relative, expected[i]))) {
+      return ::testing::AssertionFailure()
+             << "root " << expected[i] << " found as " << found[i] << " (error " << error << ")";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace plumb::testing

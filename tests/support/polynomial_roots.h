@@ -1,6 +1,8 @@
 // Polynomials built from known roots, for testing root finders.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <complex>
 #include <random>
 #include <vector>
@@ -23,5 +25,10 @@ double RandomLead(std::mt19937_64& rng);
 
 // Complex root with |imaginary part| in [min_imag, 3], real part in [-range, range].
 std::complex<double> RandomComplex(double range, double min_imag, std::mt19937_64& rng);
+
+// found[0..n) sorted ascending, each within Tolerance(relative) of one distinct expected root,
+// and as many as there are distinct expected roots.
+::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
+                                      double relative);
 
 }  // namespace plumb::testing

@@ -18,27 +18,9 @@ namespace {
 using plumb::testing::Expand;
 using plumb::testing::RandomComplex;
 using plumb::testing::RandomLead;
+using plumb::testing::RootsMatch;
 using plumb::testing::SeparatedRoots;
 using plumb::testing::Tolerance;
-
-::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
-                                      double relative) {
-  std::sort(expected.begin(), expected.end());
-  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
-  if (n != static_cast<int>(expected.size())) {
-    auto failure = ::testing::AssertionFailure();
-    failure << "found " << n << " roots, expected " << expected.size() << ":";
-    for (int i = 0; i < n; ++i) failure << " " << found[i];
-    return failure;
-  }
-  for (int i = 0; i < n; ++i) {
-    if (i > 0 && !(found[i] > found[i - 1])) return ::testing::AssertionFailure() << "not sorted";
-    if (!(std::abs(found[i] - expected[i]) <= Tolerance(relative, expected[i]))) {
-      return ::testing::AssertionFailure() << "root " << expected[i] << " found as " << found[i];
-    }
-  }
-  return ::testing::AssertionSuccess();
-}
 
 int Solve(const std::vector<double>& c, double* roots) {
   return SolveByCriticalPoints(c.data(), static_cast<int>(c.size()) - 1, roots);

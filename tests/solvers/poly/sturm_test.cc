@@ -25,33 +25,13 @@ using Complex = std::complex<double>;
 using plumb::testing::Expand;
 using plumb::testing::RandomComplex;
 using plumb::testing::RandomLead;
+using plumb::testing::RootsMatch;
 using plumb::testing::SeparatedRoots;
 using plumb::testing::Tolerance;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The distinct expected roots, each matched by exactly one returned root (sorted, no extras).
-::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
-                                      double relative) {
-  std::sort(expected.begin(), expected.end());
-  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
-  if (n != static_cast<int>(expected.size())) {
-    auto failure = ::testing::AssertionFailure();
-    failure << "found " << n << " roots, expected " << expected.size() << ":";
-    for (int i = 0; i < n; ++i) failure << " " << found[i];
-    return failure;
-  }
-  for (int i = 0; i < n; ++i) {
-    if (i > 0 && !(found[i] > found[i - 1])) return ::testing::AssertionFailure() << "not sorted";
-    const double error = std::abs(found[i] - expected[i]);
-    if (!(error <= Tolerance(relative, expected[i]))) {
-      return ::testing::AssertionFailure()
-             << "root " << expected[i] << " found as " << found[i] << " (error " << error << ")";
-    }
-  }
-  return ::testing::AssertionSuccess();
-}
-
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // sum_k |c_k| |r|^k / |p'(r)|: how far a relative perturbation eps of the coefficients moves the
