@@ -9,6 +9,7 @@
 #include "solvers/h2.h"
 #include "solvers/h2f.h"
 #include "solvers/h3f12.h"
+#include "solvers/h3lf.h"
 #include "solvers/h5l.h"
 #include "solvers/h6l12.h"
 #include "tests/support/allocation_counter.h"
@@ -29,7 +30,7 @@ TEST(BaselineAllocationTest, BaselinesNeverAllocate) {
     o.num_points = 100;
     problems.push_back(MakeSyntheticPair(o, rng));
   }
-  int solutions[6] = {0, 0, 0, 0, 0, 0};
+  int solutions[7] = {0, 0, 0, 0, 0, 0, 0};
   StitchModels models;
   const long before = AllocationCount();
   for (const SyntheticPair& pair : problems) {
@@ -43,9 +44,10 @@ TEST(BaselineAllocationTest, BaselinesNeverAllocate) {
     solutions[4] += h6l12(S, S, x1, x2, 6, &models);
     // The least squares paths: the eigen solver and points beyond the first ones.
     solutions[5] += h6l12(S, S, x1, x2, static_cast<int>(pair.x1.size()), &models);
+    solutions[6] += h3lf(S, x1, x2, &models);
   }
   EXPECT_EQ(AllocationCount() - before, 0);
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < 7; ++k) {
     SCOPED_TRACE(k);
     EXPECT_GT(solutions[k], 0);  // The calls did run.
   }

@@ -1,5 +1,6 @@
-// The non-gravity baselines H2, H2f, H3f12, H5lambda and H6lambda12 on the synthetic set-up of
-// the paper's Sec. 4.1 (points in a box, pure rotation): exact recovery, noise, degeneracy.
+// The non-gravity baselines H2, H2f, H3f12, H3lambdaf, H5lambda and H6lambda12 on the synthetic
+// set-up of the paper's Sec. 4.1 (points in a box, pure rotation): exact recovery, noise,
+// degeneracy.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "solvers/h2.h"
 #include "solvers/h2f.h"
 #include "solvers/h3f12.h"
+#include "solvers/h3lf.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
 #include "solvers/h6l12.h"
@@ -21,7 +23,7 @@
 namespace plumb::testing {
 namespace {
 
-enum class Baseline { kH2, kH2f, kH3f12, kH5l, kH6l12 };
+enum class Baseline { kH2, kH2f, kH3f12, kH3lf, kH5l, kH6l12 };
 
 struct BaselineTraits {
   const char* name;
@@ -39,6 +41,8 @@ BaselineTraits TraitsOf(Baseline b) {
       return {"h2f", 2, true, false, false};
     case Baseline::kH3f12:
       return {"h3f12", 3, true, false, true};
+    case Baseline::kH3lf:
+      return {"h3lf", 3, true, true, false};
     case Baseline::kH5l:
       return {"h5l", 5, false, true, false};
     case Baseline::kH6l12:
@@ -60,6 +64,8 @@ int RunBaseline(Baseline b, const SyntheticPair& pair, StitchModels* out) {
       return h2f(x1, x2, out);
     case Baseline::kH3f12:
       return h3f12(x1, x2, out);
+    case Baseline::kH3lf:
+      return h3lf(S, x1, x2, out);
     case Baseline::kH5l:
       return h5l(S, x1, x2, out);
     case Baseline::kH6l12:
@@ -73,7 +79,7 @@ int RunBaseline(Baseline b, const SyntheticPair& pair, StitchModels* out) {
 SyntheticPairOptions OptionsFor(Baseline b, SyntheticPairOptions o, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> focal_ratio(0.6, 1.6), lambda(-0.5, -0.1);
   if (b == Baseline::kH2 || TraitsOf(b).varying) o.f2_px = o.f1_px * focal_ratio(rng);
-  if (b == Baseline::kH5l) o.lambda1 = o.lambda2 = -0.4;
+  if (b == Baseline::kH5l || b == Baseline::kH3lf) o.lambda1 = o.lambda2 = -0.4;
   if (b == Baseline::kH6l12) {
     o.lambda1 = lambda(rng);
     o.lambda2 = lambda(rng);
@@ -221,6 +227,8 @@ NoiseLimits NoiseLimitsOf(Baseline b) {
       return {0.97, 0.8, 0.75, 0};
     case Baseline::kH3f12:
       return {0.93, 1.2, 0.58, 0};
+    case Baseline::kH3lf:  // Measured: 0.90, 3.3 deg, 0.36, 0.45 (the paper's Fig. 3b: very
+      return {0.85, 4.5, 0.31, 0.40};  // sensitive to noise).
     case Baseline::kH5l:
       return {0.85, 5.0, 0, 0.45};
     case Baseline::kH6l12:
@@ -290,8 +298,42 @@ TEST_P(BaselineTest, RotationAboutTheOpticalAxisStaysFinite) {
 
 INSTANTIATE_TEST_SUITE_P(AllBaselines, BaselineTest,
                          ::testing::Values(Baseline::kH2, Baseline::kH2f, Baseline::kH3f12,
-                                           Baseline::kH5l, Baseline::kH6l12),
+                                           Baseline::kH3lf, Baseline::kH5l, Baseline::kH6l12),
                          BaselineName);
+
+// Without distortion H3lambdaf must find lambda = 0 (the exact zero root of its resultant is not
+// special-cased away).
+TEST(H3lfTest, RecoversUndistortedProblems) {
+  std::mt19937_64 rng(33);
+  int successes = 0;
+  constexpr int kProblems = 2000;
+  StitchModels models;
+  for (int p = 0; p < kProblems; ++p) {
+    SyntheticPairOptions o;
+    o.num_points = 3;
+    const SyntheticPair pair = MakeSyntheticPair(o, rng);
+    RunBaseline(Baseline::kH3lf, pair, &models);
+    successes += BestErrors(Baseline::kH3lf, models, pair).Worst() < 1e-6;
+  }
+  EXPECT_GE(successes, 0.995 * kProblems);
+}
+
+// Degeneracies of its own: one point at the principal point (the resultant vanishes), no scale.
+TEST(H3lfTest, PointAtThePrincipalPointOrNoScaleGivesNoSolution) {
+  std::mt19937_64 rng(5);
+  const SyntheticPair good = MakeSyntheticPair(OptionsFor(Baseline::kH3lf, {}, rng), rng);
+  StitchModels models;
+  ASSERT_GT(RunBaseline(Baseline::kH3lf, good, &models), 0);
+  for (int i = 0; i < 3; ++i) {
+    SyntheticPair bad = good;
+    bad.x1[i].setZero();
+    bad.x2[i].setZero();
+    EXPECT_EQ(RunBaseline(Baseline::kH3lf, bad, &models), 0) << "point " << i;
+  }
+  SyntheticPair bad = good;
+  bad.prior.distortion_scale_px = 0.0;
+  EXPECT_EQ(RunBaseline(Baseline::kH3lf, bad, &models), 0);
+}
 
 TEST(H2Test, RejectsNonPositiveFocals) {
   const Vec2 x1[2] = {Vec2(10, 20), Vec2(-30, 5)}, x2[2] = {Vec2(12, 18), Vec2(-25, 9)};
