@@ -68,4 +68,40 @@ std::complex<double> RandomComplex(double range, double min_imag, std::mt19937_6
   return ::testing::AssertionSuccess();
 }
 
+::testing::AssertionResult FindsSeparatedRealRoots(RootFinder solve, int degree, int trials,
+                                                   std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> log_scale(-3.0, 3.0);
+  for (int trial = 0; trial < trials; ++trial) {
+    const double scale = std::pow(10.0, log_scale(rng));
+    std::vector<double> roots = SeparatedRoots(degree, 4.0, 0.5, rng);
+    for (double& r : roots) r *= scale;
+    const std::vector<double> c = Expand(roots, {}, RandomLead(rng));
+    std::vector<double> found(degree + 1);
+    const int n = solve(c.data(), degree, found.data());
+    for (int i = 0; i < n; ++i) found[i] /= scale;
+    for (double& r : roots) r /= scale;
+    if (::testing::AssertionResult r = RootsMatch(found.data(), n, roots, 1e-9); !r)
+      return r << " (trial " << trial << ")";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult FindsRealRootsBesideComplexPairs(RootFinder solve, int degree,
+                                                            int trials, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    const int num_pairs = 1 + static_cast<int>(rng() % (degree / 2));
+    const std::vector<double> roots = SeparatedRoots(degree - 2 * num_pairs, 4.0, 0.5, rng);
+    std::vector<std::complex<double>> pairs;
+    for (int i = 0; i < num_pairs; ++i) pairs.push_back(RandomComplex(4.0, 0.2, rng));
+    const std::vector<double> c = Expand(roots, pairs, RandomLead(rng));
+    std::vector<double> found(degree + 1);
+    const int n = solve(c.data(), degree, found.data());
+    if (::testing::AssertionResult r = RootsMatch(found.data(), n, roots, 1e-9); !r)
+      return r << " (trial " << trial << ")";
+  }
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace plumb::testing

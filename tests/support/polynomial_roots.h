@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -30,5 +31,17 @@ std::complex<double> RandomComplex(double range, double min_imag, std::mt19937_6
 // and as many as there are distinct expected roots.
 ::testing::AssertionResult RootsMatch(const double* found, int n, std::vector<double> expected,
                                       double relative);
+
+// A root finder of the solvers/poly/sturm.h shape: ascending coefficients, the real roots sorted.
+using RootFinder = int (*)(const double* coefficients, int degree, double* roots);
+
+// `trials` random polynomials of `degree` from rng(seed), each checked with RootsMatch (1e-9):
+// roots in [-4, 4] at least 0.5 apart times a random scale in [1e-3, 1e3] (the expanded
+// coefficients then determine them to about 1e-11 relative even at degree 8) ...
+::testing::AssertionResult FindsSeparatedRealRoots(RootFinder solve, int degree, int trials,
+                                                   std::uint64_t seed);
+// ... or real roots beside one or more complex pairs (degree >= 2), which must not show.
+::testing::AssertionResult FindsRealRootsBesideComplexPairs(RootFinder solve, int degree,
+                                                            int trials, std::uint64_t seed);
 
 }  // namespace plumb::testing

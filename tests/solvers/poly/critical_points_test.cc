@@ -2,9 +2,7 @@
 // long double), on fixed seeds, and against SolveSturm on the same inputs.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
-#include <complex>
 #include <limits>
 #include <random>
 #include <vector>
@@ -16,11 +14,11 @@ namespace plumb::poly {
 namespace {
 
 using plumb::testing::Expand;
-using plumb::testing::RandomComplex;
+using plumb::testing::FindsRealRootsBesideComplexPairs;
+using plumb::testing::FindsSeparatedRealRoots;
 using plumb::testing::RandomLead;
 using plumb::testing::RootsMatch;
 using plumb::testing::SeparatedRoots;
-using plumb::testing::Tolerance;
 
 int Solve(const std::vector<double>& c, double* roots) {
   return SolveByCriticalPoints(c.data(), static_cast<int>(c.size()) - 1, roots);
@@ -29,33 +27,12 @@ int Solve(const std::vector<double>& c, double* roots) {
 class CriticalPointsTest : public ::testing::TestWithParam<int> {};
 
 TEST_P(CriticalPointsTest, RandomSeparatedRealRoots) {
-  const int degree = GetParam();
-  std::mt19937_64 rng(100 + degree);
-  std::uniform_real_distribution<double> log_scale(-3.0, 3.0);
-  for (int trial = 0; trial < 2000; ++trial) {
-    const double scale = std::pow(10.0, log_scale(rng));
-    std::vector<double> roots = SeparatedRoots(degree, 4.0, 0.5, rng);
-    for (double& r : roots) r *= scale;
-    double found[kMaxCriticalPointDegree];
-    const int n = Solve(Expand(roots, {}, RandomLead(rng)), found);
-    for (int i = 0; i < n; ++i) found[i] /= scale;
-    for (double& r : roots) r /= scale;
-    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
-  }
+  EXPECT_TRUE(FindsSeparatedRealRoots(&SolveByCriticalPoints, GetParam(), 2000, 100 + GetParam()));
 }
 
 TEST_P(CriticalPointsTest, RealRootsMixedWithComplexPairs) {
-  const int degree = GetParam();
-  std::mt19937_64 rng(200 + degree);
-  for (int trial = 0; trial < 2000; ++trial) {
-    const int num_pairs = 1 + static_cast<int>(rng() % (degree / 2));
-    const std::vector<double> roots = SeparatedRoots(degree - 2 * num_pairs, 4.0, 0.5, rng);
-    std::vector<std::complex<double>> pairs;
-    for (int i = 0; i < num_pairs; ++i) pairs.push_back(RandomComplex(4.0, 0.2, rng));
-    double found[kMaxCriticalPointDegree];
-    const int n = Solve(Expand(roots, pairs, RandomLead(rng)), found);
-    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
-  }
+  EXPECT_TRUE(
+      FindsRealRootsBesideComplexPairs(&SolveByCriticalPoints, GetParam(), 2000, 200 + GetParam()));
 }
 
 TEST_P(CriticalPointsTest, CloseAndDoubleRoots) {

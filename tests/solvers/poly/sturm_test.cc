@@ -21,9 +21,9 @@
 namespace plumb::poly {
 namespace {
 
-using Complex = std::complex<double>;
 using plumb::testing::Expand;
-using plumb::testing::RandomComplex;
+using plumb::testing::FindsRealRootsBesideComplexPairs;
+using plumb::testing::FindsSeparatedRealRoots;
 using plumb::testing::RandomLead;
 using plumb::testing::RootsMatch;
 using plumb::testing::SeparatedRoots;
@@ -75,36 +75,12 @@ int Solve(const std::vector<double>& c, double* roots) {
 class SturmDegreeTest : public ::testing::TestWithParam<int> {};
 
 TEST_P(SturmDegreeTest, RandomSeparatedRealRoots) {
-  const int degree = GetParam();
-  std::mt19937_64 rng(1000 + degree);
-  std::uniform_real_distribution<double> log_scale(-3.0, 3.0);
-  for (int trial = 0; trial < 2000; ++trial) {
-    // Roots in [-4, 4] at least 0.5 apart, times a random scale in [1e-3, 1e3]: the expanded
-    // coefficients then determine the roots to about 1e-11 relative even at degree 8.
-    const double scale = std::pow(10.0, log_scale(rng));
-    std::vector<double> roots = SeparatedRoots(degree, 4.0, 0.5, rng);
-    for (double& r : roots) r *= scale;
-    double found[kMaxSturmDegree];
-    const int n = Solve(Expand(roots, {}, RandomLead(rng)), found);
-    for (int i = 0; i < n; ++i) found[i] /= scale;
-    for (double& r : roots) r /= scale;
-    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
-  }
+  EXPECT_TRUE(FindsSeparatedRealRoots(&SolveSturm, GetParam(), 2000, 1000 + GetParam()));
 }
 
 TEST_P(SturmDegreeTest, RealRootsMixedWithComplexPairs) {
-  const int degree = GetParam();
-  if (degree < 2) GTEST_SKIP() << "no room for a pair";
-  std::mt19937_64 rng(2000 + degree);
-  for (int trial = 0; trial < 2000; ++trial) {
-    const int num_pairs = 1 + static_cast<int>(rng() % (degree / 2));
-    const std::vector<double> roots = SeparatedRoots(degree - 2 * num_pairs, 4.0, 0.5, rng);
-    std::vector<Complex> pairs;
-    for (int i = 0; i < num_pairs; ++i) pairs.push_back(RandomComplex(4.0, 0.2, rng));
-    double found[kMaxSturmDegree];
-    const int n = Solve(Expand(roots, pairs, RandomLead(rng)), found);
-    ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "trial " << trial;
-  }
+  if (GetParam() < 2) GTEST_SKIP() << "no room for a pair";
+  EXPECT_TRUE(FindsRealRootsBesideComplexPairs(&SolveSturm, GetParam(), 2000, 2000 + GetParam()));
 }
 
 TEST_P(SturmDegreeTest, RootAtZero) {
