@@ -407,19 +407,24 @@ std::vector<PairMatches> MatchPairs(const std::vector<features::ImageFeatures>& 
   workers = std::clamp(workers, 1, std::max(n, 1));
 
   // Workers claim pairs in turn and fill only their own slot: input order for any thread count.
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, done{0};
+  if (options.progress) options.progress("matching", 0, n);
+  auto match = [&](int k) {
+    const auto [ia, ib] = pairs[k];
+    if (ia < 0 || ib < 0 || ia >= n_images || ib >= n_images || ia == ib) return;
+    slots[k].image_a = ia;
+    slots[k].image_b = ib;
+    try {
+      slots[k].matches = MatchFeatures(features[ia], features[ib], options);
+    } catch (const std::exception&) {
+      return;  // OpenCV failed (allocation): the pair has no usable matches.
+    }
+    keep[k] = static_cast<int>(slots[k].matches.size()) >= options.min_matches;
+  };
   auto work = [&]() {
     for (int k = next++; k < n; k = next++) {
-      const auto [ia, ib] = pairs[k];
-      if (ia < 0 || ib < 0 || ia >= n_images || ib >= n_images || ia == ib) continue;
-      slots[k].image_a = ia;
-      slots[k].image_b = ib;
-      try {
-        slots[k].matches = MatchFeatures(features[ia], features[ib], options);
-      } catch (const std::exception&) {
-        continue;  // OpenCV failed (allocation): the pair has no usable matches.
-      }
-      keep[k] = static_cast<int>(slots[k].matches.size()) >= options.min_matches;
+      match(k);
+      if (options.progress) options.progress("matching", ++done, n);
     }
   };
   std::vector<std::thread> pool;

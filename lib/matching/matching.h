@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lib/features/features.h"
+#include "lib/progress.h"
 
 namespace plumb::matching {
 
@@ -54,6 +55,7 @@ struct MatchOptions {
   int min_matches = 16;
   // MatchPairs' worker threads across pairs; 0 = all cores. The output does not depend on it.
   int threads = 0;
+  Progress progress;  // MatchPairs reports stage "matching" per pair.
 
   // Empty when valid, else what is wrong.
   std::string Check() const;

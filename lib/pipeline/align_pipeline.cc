@@ -46,28 +46,6 @@ alignment::VerifiedPair ToVerifiedPair(const matching::PairMatches& matches,
   return pair;
 }
 
-// MatchPairs over batches of the pairs, reporting progress after each: the same matches as one
-// call (each pair is matched alone, the order is kept), at the cost of a short idle tail per batch.
-std::vector<matching::PairMatches> MatchPairsWithProgress(
-    const std::vector<features::ImageFeatures>& features,
-    const std::vector<std::pair<int, int>>& pairs, const matching::MatchOptions& options,
-    const Progress& progress) {
-  if (!progress) return matching::MatchPairs(features, pairs, options);
-  const int n = static_cast<int>(pairs.size());
-  const int batch = std::max(4 * Workers(options.threads), (n + 19) / 20);  // About 20 updates.
-  std::vector<matching::PairMatches> out;
-  progress("matching", 0, n);
-  for (int begin = 0; begin < n; begin += batch) {
-    const int end = std::min(n, begin + batch);
-    const std::vector<std::pair<int, int>> part(pairs.begin() + begin, pairs.begin() + end);
-    for (matching::PairMatches& m : matching::MatchPairs(features, part, options)) {
-      out.push_back(std::move(m));
-    }
-    progress("matching", end, n);
-  }
-  return out;
-}
-
 // Alignment uses gravity for a panorama only when every image of it has some (its priors and
 // initialisation are per panorama), so a folder mixing images with and without gravity would be
 // levelled by a horizon guess. Instead: level each such panorama by the gravity of the images that
@@ -180,8 +158,9 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
   auto t = Clock::now();
   matching::MatchOptions match = options.matching;
   match.threads = options.threads;
-  const std::vector<matching::PairMatches> matches = MatchPairsWithProgress(
-      loaded.features, matching::SelectPairs(n, options.pairs), match, options.progress);
+  match.progress = options.progress;
+  const std::vector<matching::PairMatches> matches =
+      matching::MatchPairs(loaded.features, matching::SelectPairs(n, options.pairs), match);
   result.timings.match = SecondsSince(t);
 
   // Pairs are independent: workers claim them in order and write their own slot.

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tests/support/images.h"
@@ -451,6 +453,25 @@ TEST(MatchPairs, DropsWeakPairsKeepsOrderAndIsThreadCountIndependent) {
   }
   // A pair naming a missing image is skipped, not a crash.
   EXPECT_TRUE(MatchPairs(f, {{0, 7}, {-1, 1}}, options).empty());
+}
+
+TEST(MatchPairs, ReportsProgressPerPairFromEveryWorker) {
+  const Synthetic s = MakeSynthetic(200, 50, 0, 22);
+  const std::vector<ImageFeatures> f = {FeaturesFrom(s.a), FeaturesFrom(s.b), FeaturesFrom(s.a)};
+  const std::vector<std::pair<int, int>> pairs = SelectPairs(3, PairSelectionOptions());
+  std::mutex mutex;
+  std::vector<int> done;
+  MatchOptions options;
+  options.threads = 2;
+  options.progress = [&](std::string_view stage, int n, int total) {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(stage, "matching");
+    EXPECT_EQ(total, 3);
+    done.push_back(n);
+  };
+  MatchPairs(f, pairs, options);
+  std::sort(done.begin(), done.end());
+  EXPECT_EQ(done, (std::vector<int>{0, 1, 2, 3}));  // The start, then each pair once.
 }
 
 }  // namespace
