@@ -1,8 +1,8 @@
 #include "solvers/h3f12.h"
 
-#include <algorithm>
 #include <cmath>
 
+#include "solvers/cayley_yaw.h"
 #include "solvers/h2.h"
 #include "solvers/poly/polynomial.h"
 #include "solvers/poly/sturm.h"
@@ -49,11 +49,10 @@ bool RayAgrees(const Mat3& R, const Vec3& r1, const Vec3& r2) {
 
 int h3f12(const Vec2 x1_px[3], const Vec2 x2_px[3], StitchModels* out) {
   out->Clear();
-  double scale = 0;
   for (int k = 0; k < 3; ++k) {
     if (!x1_px[k].allFinite() || !x2_px[k].allFinite()) return 0;
-    scale = std::max({scale, x1_px[k].cwiseAbs().maxCoeff(), x2_px[k].cwiseAbs().maxCoeff()});
   }
+  const double scale = cayley::SampleScale(x1_px, x2_px, 3);
   if (!(scale > 0)) return 0;
   Vec2 a[3], b[3];
   for (int k = 0; k < 3; ++k) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solvers/cayley_yaw.h"
 #include "solvers/h2.h"
 #include "solvers/h4.h"
 #include "solvers/poly/polynomial.h"
@@ -137,11 +138,10 @@ bool Polish(const PairEquation& p01, const PairEquation& p02, double* u, double*
 int h3lf(double distortion_scale_px, const Vec2 x1_px[3], const Vec2 x2_px[3], StitchModels* out) {
   out->Clear();
   if (!(distortion_scale_px > 0) || !std::isfinite(distortion_scale_px)) return 0;
-  double k = 0;
   for (int i = 0; i < 3; ++i) {
     if (!x1_px[i].allFinite() || !x2_px[i].allFinite()) return 0;
-    k = std::max({k, x1_px[i].cwiseAbs().maxCoeff(), x2_px[i].cwiseAbs().maxCoeff()});
   }
+  const double k = cayley::SampleScale(x1_px, x2_px, 3);
   if (!(k > 0)) return 0;
   // Point 0 is the hub of the two pairs: the one farthest from the centre in both images.
   int hub = 0;

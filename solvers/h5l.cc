@@ -1,9 +1,9 @@
 #include "solvers/h5l.h"
 
 #include <Eigen/QR>
-#include <algorithm>
 #include <cmath>
 
+#include "solvers/cayley_yaw.h"
 #include "solvers/poly/polynomial.h"
 #include "solvers/poly/sturm.h"
 
@@ -75,11 +75,10 @@ bool AddDistortedHomographyModel(const Mat3& H_normalised, double k1, double k2,
 int h5l(double distortion_scale_px, const Vec2 x1_px[5], const Vec2 x2_px[5], StitchModels* out) {
   out->Clear();
   if (!(distortion_scale_px > 0) || !std::isfinite(distortion_scale_px)) return 0;
-  double k = 0;
   for (int i = 0; i < 5; ++i) {
     if (!x1_px[i].allFinite() || !x2_px[i].allFinite()) return 0;
-    k = std::max({k, x1_px[i].cwiseAbs().maxCoeff(), x2_px[i].cwiseAbs().maxCoeff()});
   }
+  const double k = cayley::SampleScale(x1_px, x2_px, 5);
   if (!(k > 0)) return 0;
   Vec2 a[5], b[5];
   double rho1[5], rho2[5];
