@@ -16,10 +16,13 @@ foreach(source ${PLUMB_TEST_SOURCES})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 120)
 endforeach()
 
-# The CLI tests run the built plumb binary (and scripts/batch.sh with it).
-if(TARGET cli_test)
-  target_compile_definitions(cli_test PRIVATE PLUMB_EXECUTABLE="$<TARGET_FILE:plumb>")
-  add_dependencies(cli_test plumb)
-endif()
+# The tests under tests/app run the built plumb binary (and scripts with it).
+foreach(source ${PLUMB_TEST_SOURCES})
+  if(source MATCHES "/tests/app/")
+    get_filename_component(name ${source} NAME_WE)
+    target_compile_definitions(${name} PRIVATE PLUMB_EXECUTABLE="$<TARGET_FILE:plumb>")
+    add_dependencies(${name} plumb)
+  endif()
+endforeach()
 
 add_subdirectory(bench)

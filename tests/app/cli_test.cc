@@ -1,7 +1,6 @@
 // The plumb binary as a user runs it: messages, exit codes (app/exit_codes.h), progress output,
 // reports, and scripts/batch.sh. One small synthetic set (plumb synth) serves every test.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "lib/io/ground_truth.h"
 #include "lib/io/image.h"
 #include "lib/report/report.h"
+#include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
 namespace plumb::app {
@@ -27,37 +27,14 @@ using plumb::testing::ReadTextFile;
 
 constexpr int kViews = 5;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
+using Outcome = plumb::testing::CommandOutcome;
+using plumb::testing::Contains;
 
-// Single quotes for the shell.
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs `command` through the shell with stdin empty and stdout/stderr captured in files under dir
-// (not terminals: the progress shows its plain lines).
+std::string Quote(const std::string& s) { return plumb::testing::ShellQuote(s); }
 Outcome Shell(const std::string& command, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string line =
-      command + " </dev/null >" + Quote(out.string()) + " 2>" + Quote(err.string());
-  const int status = std::system(line.c_str());
-  Outcome run;
-  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = ReadTextFile(out);
-  run.err = ReadTextFile(err);
-  return run;
+  return plumb::testing::RunShell(command, dir);
 }
-
 std::string Plumb() { return Quote(PLUMB_EXECUTABLE); }
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 class CliTest : public plumb::testing::TempDirTest {
  protected:
