@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "lib/camera/camera.h"
 #include "lib/io/atomic_file.h"
 #include "solvers/gravity.h"
 
@@ -134,7 +135,7 @@ PtoAngles PtoAnglesFromRotation(const Mat3& R_world_from_camera) {
 PtoProject MakePtoProject(const alignment::AlignedPanorama& panorama,
                           const std::vector<std::string>& files,
                           const std::vector<alignment::VerifiedPair>& pairs,
-                          int max_points_per_pair) {
+                          int max_points_per_pair, double max_error_px) {
   PtoProject project;
   std::vector<int> local(files.size(), -1);  // Input image -> index in the project.
   project.images.reserve(panorama.images.size());
@@ -146,12 +147,29 @@ PtoProject MakePtoProject(const alignment::AlignedPanorama& panorama,
   const auto in_panorama = [&](int image) {
     return image >= 0 && static_cast<size_t>(image) < local.size() && local[image] >= 0;
   };
+  // A pixel of `from` through both cameras lands within max_error_px of its match in `to`.
+  const auto transfers = [&](const camera::Camera& from, const camera::Camera& to,
+                             const Vec2& x_from, const Vec2& x_to) {
+    const Vec3 ray_in_to = to.R_world_from_camera.transpose() * from.R_world_from_camera *
+                           camera::RayInCameraFromPixel(from, x_from);
+    Vec2 x;
+    return camera::PixelFromRayInCamera(to, ray_in_to, &x) &&
+           (x - x_to).squaredNorm() < max_error_px * max_error_px;
+  };
   for (const alignment::VerifiedPair& pair : pairs) {
     if (!in_panorama(pair.image_a) || !in_panorama(pair.image_b)) continue;
-    const int n = static_cast<int>(std::min(pair.inliers_a_px.size(), pair.inliers_b_px.size()));
+    const camera::Camera& a = project.images[local[pair.image_a]].camera;
+    const camera::Camera& b = project.images[local[pair.image_b]].camera;
+    std::vector<int> agreed;
+    for (size_t i = 0; i < std::min(pair.inliers_a_px.size(), pair.inliers_b_px.size()); ++i) {
+      const Vec2& xa = pair.inliers_a_px[i];
+      const Vec2& xb = pair.inliers_b_px[i];
+      if (transfers(a, b, xa, xb) && transfers(b, a, xb, xa)) agreed.push_back(static_cast<int>(i));
+    }
+    const int n = static_cast<int>(agreed.size());
     const int count = std::min(n, std::max(max_points_per_pair, 0));
     for (int j = 0; j < count; ++j) {
-      const int i = static_cast<int>(static_cast<long long>(j) * n / count);
+      const int i = agreed[static_cast<long long>(j) * n / count];
       project.control_points.push_back(
           {local[pair.image_a], local[pair.image_b], pair.inliers_a_px[i], pair.inliers_b_px[i]});
     }

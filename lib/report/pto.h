@@ -62,12 +62,13 @@ PtoLens PtoLensFromCamera(const camera::Camera& camera);
 PtoAngles PtoAnglesFromRotation(const Mat3& R_world_from_camera);
 
 // The project of one aligned panorama: files[i] names input image i; control points are the
-// inliers of the pairs inside the panorama, at most max_points_per_pair per pair (evenly spread
-// over the inlier list). Canvas: the PtoProject defaults.
+// inliers of the pairs inside the panorama that the final cameras agree with (transfer error
+// below max_error_px both ways, as Hugin's cpclean keeps them), at most max_points_per_pair per
+// pair (evenly spread over those). Canvas: the PtoProject defaults.
 PtoProject MakePtoProject(const alignment::AlignedPanorama& panorama,
                           const std::vector<std::string>& files,
                           const std::vector<alignment::VerifiedPair>& pairs,
-                          int max_points_per_pair = 30);
+                          int max_points_per_pair = 30, double max_error_px = 4.0);
 
 // The project's text; returns "" and sets *error for a project Hugin could not read (no images,
 // a file name with a quote or newline, a bad camera, canvas or control point).

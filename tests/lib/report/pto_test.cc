@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "lib/camera/camera.h"
 #include "solvers/gravity.h"
 #include "tests/support/temp_dir.h"
 
@@ -417,42 +418,76 @@ TEST_F(PtoTest, DefaultCanvasAndRefusals) {
   EXPECT_FALSE(WritePto(dir_ / "no_such_folder" / "x.pto", project, false).ok);
 }
 
-TEST(MakePtoProject, TakesThePanoramasImagesAndSpreadsControlPoints) {
-  const std::vector<PtoImage> images = TestImages();
+// Matches of pixels of a in b through the two cameras (those landing inside b); every fifth one
+// of b moved by `shift` px (an outlier when shift is large).
+void AddTrueMatches(const camera::Camera& a, const camera::Camera& b, double shift,
+                    alignment::VerifiedPair* pair) {
+  int k = 0;
+  for (double y = 20; y < a.height; y += 60) {
+    for (double x = 20; x < a.width; x += 60) {
+      const Vec3 ray_in_b = b.R_world_from_camera.transpose() * a.R_world_from_camera *
+                            camera::RayInCameraFromPixel(a, Vec2(x, y));
+      Vec2 xb;
+      if (!camera::PixelFromRayInCamera(b, ray_in_b, &xb) || xb.x() < 0 || xb.y() < 0 ||
+          xb.x() > b.width - 1 || xb.y() > b.height - 1) {
+        continue;
+      }
+      pair->inliers_a_px.push_back(Vec2(x, y));
+      pair->inliers_b_px.push_back(xb + (k++ % 5 == 4 ? Vec2(shift, 0) : Vec2::Zero()));
+    }
+  }
+}
+
+TEST(MakePtoProject, KeepsThePanoramasImagesAndTheControlPointsItsCamerasAgreeWith) {
+  std::vector<std::string> files;
+  for (const PtoImage& image : TestImages()) files.push_back(image.file);
   alignment::AlignedPanorama panorama;
   panorama.images = {1, 3, 4};  // Input images 0, 2 and 5 are elsewhere.
-  for (int i : panorama.images) panorama.cameras.push_back(images[i].camera);
-  std::vector<std::string> files;
-  for (const PtoImage& image : images) files.push_back(image.file);
-  std::vector<alignment::VerifiedPair> pairs(3);
-  pairs[0].image_a = 1;  // Inside: 100 inliers, 10 kept.
-  pairs[0].image_b = 4;
-  for (int k = 0; k < 100; ++k) {
-    pairs[0].inliers_a_px.push_back(Vec2(k, 0));
-    pairs[0].inliers_b_px.push_back(Vec2(0, k));
+  for (double yaw : {0.0, 25.0, 50.0}) {
+    panorama.cameras.push_back(TestCamera(1024, 768, 610, -0.1, yaw, 5, -3));
   }
+  const camera::Camera& c1 = panorama.cameras[0];
+  const camera::Camera& c3 = panorama.cameras[1];
+  const camera::Camera& c4 = panorama.cameras[2];
+  std::vector<alignment::VerifiedPair> pairs(3);
+  pairs[0].image_a = 1;  // Inside, many matches: the cap applies; outliers 10 px off.
+  pairs[0].image_b = 3;
+  AddTrueMatches(c1, c3, 10.0, &pairs[0]);
   pairs[1].image_a = 0;  // Half outside.
   pairs[1].image_b = 3;
   pairs[1].inliers_a_px = pairs[1].inliers_b_px = {Vec2(1, 1)};
-  pairs[2].image_a = 3;  // Inside, fewer inliers than the cap.
+  pairs[2].image_a = 3;  // Inside; 3 px off is within the 4 px the cameras allow.
   pairs[2].image_b = 4;
-  pairs[2].inliers_a_px = {Vec2(5, 6), Vec2(7, 8)};
-  pairs[2].inliers_b_px = {Vec2(9, 10), Vec2(11, 12)};
+  AddTrueMatches(c3, c4, 3.0, &pairs[2]);
+  ASSERT_GT(pairs[0].inliers_a_px.size(), 50u);
 
-  const PtoProject project = MakePtoProject(panorama, files, pairs, 10);
+  const PtoProject project = MakePtoProject(panorama, files, pairs, 30);
   ASSERT_EQ(project.images.size(), 3u);
   EXPECT_EQ(project.images[0].file, "turned.jpg");
   EXPECT_EQ(project.images[2].file, "pincushion.jpg");
-  EXPECT_EQ(project.images[1].camera.focal_px, images[3].camera.focal_px);
-  ASSERT_EQ(project.control_points.size(), 12u);
-  for (int k = 0; k < 10; ++k) {
-    EXPECT_EQ(project.control_points[k].image_a, 0);
-    EXPECT_EQ(project.control_points[k].image_b, 2);
-    EXPECT_EQ(project.control_points[k].a_px, Vec2(10 * k, 0));
-    EXPECT_EQ(project.control_points[k].b_px, Vec2(0, 10 * k));
+  EXPECT_EQ(project.images[1].camera.focal_px, c3.focal_px);
+  ASSERT_EQ(project.control_points.size(), 60u);
+  for (size_t k = 0; k < project.control_points.size(); ++k) {
+    const PtoControlPoint& point = project.control_points[k];
+    EXPECT_EQ(point.image_a, k < 30 ? 0 : 1);
+    EXPECT_EQ(point.image_b, k < 30 ? 1 : 2);
+    const camera::Camera& a = project.images[point.image_a].camera;
+    const camera::Camera& b = project.images[point.image_b].camera;
+    Vec2 xb;
+    ASSERT_TRUE(
+        camera::PixelFromRayInCamera(b,
+                                     b.R_world_from_camera.transpose() * a.R_world_from_camera *
+                                         camera::RayInCameraFromPixel(a, point.a_px),
+                                     &xb));
+    EXPECT_LT((xb - point.b_px).norm(), k < 30 ? 1e-6 : 3.0 + 1e-6) << k;
   }
-  EXPECT_EQ(project.control_points[11].image_a, 1);
-  EXPECT_EQ(project.control_points[11].b_px, Vec2(11, 12));
+  // The spread reaches both ends of the agreed matches.
+  EXPECT_EQ(project.control_points[0].a_px, pairs[0].inliers_a_px[0]);
+
+  // With a tighter bound the shifted matches of the second pair go as well.
+  const PtoProject tight = MakePtoProject(panorama, files, pairs, 1000, 1.0);
+  const size_t n0 = pairs[0].inliers_a_px.size(), n2 = pairs[2].inliers_a_px.size();
+  EXPECT_EQ(tight.control_points.size(), (n0 - n0 / 5) + (n2 - n2 / 5));
 }
 
 }  // namespace
