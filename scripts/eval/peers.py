@@ -438,23 +438,24 @@ def limit_memory():
 
 
 def timed(cmd, log, timeout, cwd=None):
-    """Runs cmd under /usr/bin/time; returns (exit code, wall s, peak RSS MB)."""
+    """Runs cmd under /usr/bin/time; returns (exit code, wall s, CPU s, peak RSS MB)."""
     tfile = log + ".time"
     start = time.monotonic()
     try:
         with open(log, "a") as out:
             out.write("$ " + " ".join(cmd) + "\n")
             out.flush()
-            rc = subprocess.run(["/usr/bin/time", "-f", "%e %M", "-o", tfile] + cmd, stdout=out,
+            rc = subprocess.run(["/usr/bin/time", "-f", "%e %U %S %M", "-o", tfile] + cmd,
+                                stdout=out,
                                 stderr=subprocess.STDOUT, timeout=timeout, cwd=cwd,
                                 preexec_fn=limit_memory).returncode
     except subprocess.TimeoutExpired:
-        return "timeout", time.monotonic() - start, None
+        return "timeout", time.monotonic() - start, None, None
     try:
-        wall, rss_kb = open(tfile).read().split()[-2:]
-        return rc, float(wall), float(rss_kb) / 1024.0
+        wall, user, system, rss_kb = open(tfile).read().split()[-4:]
+        return rc, float(wall), float(user) + float(system), float(rss_kb) / 1024.0
     except (OSError, ValueError):
-        return rc, time.monotonic() - start, None
+        return rc, time.monotonic() - start, None, None
 
 
 class Run:
@@ -462,11 +463,13 @@ class Run:
 
     def __init__(self, tool):
         self.tool, self.status, self.cams, self.wall, self.peak_mb = tool, "ok", {}, 0.0, 0.0
+        self.cpu = 0.0
         self.pano, self.rms_px, self.note = None, None, ""
 
     def step(self, cmd, log, timeout, cwd=None):
-        rc, wall, mb = timed(cmd, log, timeout, cwd)
+        rc, wall, cpu, mb = timed(cmd, log, timeout, cwd)
         self.wall += wall
+        self.cpu += cpu or 0.0
         self.peak_mb = max(self.peak_mb, mb or 0.0)
         if rc != 0 and self.status == "ok":
             self.status = f"{os.path.basename(cmd[0])} {'timed out' if rc == 'timeout' else f'exit {rc}'}"
@@ -577,12 +580,13 @@ def synthetic_sets(quick):
                 "lambda": lam, "size": size}
     if quick:
         return [s("pannellum_examplepano.jpg", 12, 30, 80, 0.0, "480x360")]
-    # Each dimension (views, distortion, source) varied at least once; small enough that the
-    # whole run, Hugin's cpfind included, stays near half an hour on 2 cores.
-    return [s("pannellum_examplepano.jpg", 12, 30, 80, 0.0, "640x480"),
-            s("pannellum_examplepano.jpg", 12, 30, 80, -0.15, "640x480"),
-            s("panolens_building.jpg", 12, 30, 80, 0.0, "640x480"),
-            s("panolens_building.jpg", 36, 10, 60, -0.15, "480x360")]
+    # Every combination of source, view count and distortion: 12 views of 80 degrees every 30,
+    # 36 views of 60 degrees every 10 (three-fold overlap, smaller images).
+    sets = []
+    for pano in ("pannellum_examplepano.jpg", "panolens_building.jpg"):
+        for lam in (0.0, -0.15):
+            sets += [s(pano, 12, 30, 80, lam, "640x480"), s(pano, 36, 10, 60, lam, "480x360")]
+    return sets
 
 
 def make_set(args, spec):
@@ -624,12 +628,13 @@ def write_markdown(path, synthetic, real, quick, notes):
              "its true pixel (pixels that leave image b, or for which the tool's lens model has "
              "no ray, count as one image size). Level: angle between estimated and true 'down' "
              "per camera. Focal: at the image centre. Time and "
-             "memory: wall clock and peak RSS of the tool's processes (Hugin: summed / max over "
-             "its 7 steps), on a shared 2-core machine: read them as rough.", "",
+             "memory: wall clock, CPU time (user + system, all threads) and peak RSS of the "
+             "tool's processes (Hugin: summed / max over its 7 steps), on a 2-core machine that "
+             "other work may share: CPU time is the steadier of the two.", "",
              "## Synthetic sets (plumb synth, ground truth)", "",
              "| set | tool | status | registered | placed | transfer median px | transfer p95 px "
-             "| level median / max deg | focal err % | time s | peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| level median / max deg | focal err % | wall s | CPU s | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, runs in synthetic:
         for r in runs:
             s = r.score
@@ -638,17 +643,19 @@ def write_markdown(path, synthetic, real, quick, notes):
                 f"{s.get('placed', 0)}/{s['total']} | {fmt(s.get('transfer_median_px'), '.2f')} | "
                 f"{fmt(s.get('transfer_p95_px'), '.2f')} | "
                 f"{fmt(s.get('level_median_deg'), '.3f')} / {fmt(s.get('level_max_deg'), '.3f')} | "
-                f"{fmt(s.get('focal_median_pct'), '.2f')} | {r.wall:.1f} | {r.peak_mb:.0f} |")
+                f"{fmt(s.get('focal_median_pct'), '.2f')} | {r.wall:.1f} | {r.cpu:.1f} | "
+                f"{r.peak_mb:.0f} |")
     if real:
         lines += ["", "## Real sequences (no ground truth)", "",
                   "RMS: symmetric transfer error of the control points the tool exports (plumb's "
                   "and Hugin's .pto) through its own cameras; cv::Stitcher exports none.", "",
-                  "| sequence | tool | status | registered | inlier RMS px | time s | peak MB |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| sequence | tool | status | registered | inlier RMS px | wall s | CPU s | peak MB |",
+                  "|---|---|---|---|---|---|---|---|"]
         for name, total, runs in real:
             for r in runs:
                 lines.append(f"| {name} | {r.tool} | {r.status} | {len(r.cams)}/{total} | "
-                             f"{fmt(r.rms_px, '.2f')} | {r.wall:.1f} | {r.peak_mb:.0f} |")
+                             f"{fmt(r.rms_px, '.2f')} | {r.wall:.1f} | {r.cpu:.1f} | "
+                             f"{r.peak_mb:.0f} |")
     lines += ["", "Hugin starts from the true field of view on the synthetic sets (`pto_gen --fov`), "
               "standing in for the EXIF focal length real photos carry and the synthetic views "
               "lack; without it pto_gen assumes 50 degrees, which `autooptimiser -a` may keep. "
@@ -822,13 +829,13 @@ def write_outputs(args, synthetic, real, sheet):
     write_markdown(os.path.join(args.out, "peers.md"), synthetic, real, args.quick, notes)
     contact_sheet(os.path.join(args.out, "peers_contact.png"), sheet)
     json.dump({"synthetic": [{"set": n, "runs": [{"tool": r.tool, "status": r.status,
-                                                  "wall_s": r.wall, "peak_mb": r.peak_mb,
-                                                  **r.score} for r in runs]}
+                                                  "wall_s": r.wall, "cpu_s": r.cpu,
+                                                  "peak_mb": r.peak_mb, **r.score} for r in runs]}
                              for n, runs in synthetic],
                "real": [{"set": n, "images": t, "runs": [{"tool": r.tool, "status": r.status,
                                                           "registered": len(r.cams),
                                                           "rms_px": r.rms_px, "wall_s": r.wall,
-                                                          "peak_mb": r.peak_mb} for r in runs]}
+                                                          "cpu_s": r.cpu, "peak_mb": r.peak_mb} for r in runs]}
                         for n, t, runs in real]},
               open(os.path.join(args.work, "peers.json"), "w"), indent=1)
     print(f"peers: wrote {os.path.join(args.out, 'peers.md')}", flush=True)
