@@ -111,26 +111,37 @@ inline Yaw Compose(const Yaw& a, const Yaw& b) {
   return {a.c * b.c - a.s * b.s, a.s * b.c + a.c * b.s};
 }
 
-// Yaws of the real roots of build(family) -> poly::Poly<N>. When that polynomial has a root near
-// infinity, the problem is solved again in the family rotated by 90 degrees: the first solve keeps
-// its yaws in [-135, 135) degrees (|s| < tan 67.5), the second supplies those in [135, 225), so
-// every yaw in [-180, 180] comes from a well-conditioned polynomial.
-template <int N, class Build>
-int CayleyYaws(const YawFamily& family, const Build& build, Yaw* yaws) {
+// Yaws of the real roots of build(frame) -> poly::Poly<N>, for a frame (a YawFamily or a solver's
+// own) whose Rotated90() measures the yaw 90 degrees later. When that polynomial has a root near
+// infinity (yaw near 180 degrees), the one built in the rotated frame is solved instead; only when
+// both are ill-conditioned are both solved: the first keeps its yaws in [-135, 135) degrees
+// (|s| < tan 67.5), the second supplies those in [135, 225). Every yaw in [-180, 180] thus comes
+// from a well-conditioned polynomial.
+template <int N, class Frame, class Build>
+int CayleyYaws(const Frame& frame, const Build& build, Yaw* yaws) {
   constexpr double kTan67 = 2.414213562373095, kTan22 = 0.414213562373095;
-  const poly::Poly<N> p = build(family);
+  const auto ill = [](const poly::Poly<N>& p) {
+    return std::abs(p.c[N]) < kIllConditionedLead * p.MaxAbs();
+  };
+  const poly::Poly<N> p = build(frame);
   double roots[N];
-  const int n = RealRoots(p, roots);
-  const bool ill = std::abs(p.c[N]) < kIllConditionedLead * p.MaxAbs();
   int count = 0;
-  for (int i = 0; i < n; ++i) {
-    if (!ill || std::abs(roots[i]) < kTan67) yaws[count++] = YawFromCayley(roots[i]);
+  if (!ill(p)) {
+    const int n = RealRoots(p, roots);
+    for (int i = 0; i < n; ++i) yaws[count++] = YawFromCayley(roots[i]);
+    return count;
   }
-  if (!ill) return count;
-  const poly::Poly<N> q = build(family.Rotated90());
+  const poly::Poly<N> q = build(frame.Rotated90());
+  const bool both_ill = ill(q);
+  if (both_ill) {
+    const int n = RealRoots(p, roots);
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(roots[i]) < kTan67) yaws[count++] = YawFromCayley(roots[i]);
+    }
+  }
   const int m = RealRoots(q, roots);
   for (int i = 0; i < m && count < kMaxYaws; ++i) {
-    if (roots[i] >= kTan22 && roots[i] < kTan67) {
+    if (!both_ill || (roots[i] >= kTan22 && roots[i] < kTan67)) {
       const Yaw rotated = YawFromCayley(roots[i]);
       yaws[count++] = {-rotated.s, rotated.c};  // yaw = rotated + 90 degrees.
     }
@@ -182,14 +193,16 @@ inline double RayAgreement(const Mat3& M, const Vec3& r1, const Vec3& r2) {
   if (!(dot > 0)) return -1;
   return dot * dot / (m.squaredNorm() * r2.squaredNorm());
 }
+// m and r2 (rays in one frame, m = M r1) at most kMaxSampleAngle apart: RayAgreement without its
+// depth tests and its division.
+inline bool DirectionsAgree(const Vec3& m, const Vec3& r2) {
+  static constexpr double kMinCos = 0.99875052072;  // cos(0.05)
+  const double dot = m.dot(r2);
+  return dot > 0 && dot * dot >= kMinCos * kMinCos * (m.squaredNorm() * r2.squaredNorm());
+}
 // RayAgreement at least cos^2(kMaxSampleAngle).
 inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2) {
-  static constexpr double kMinCos = 0.99875052072;  // cos(0.05)
-  if (!(r1.z() > 0) || !(r2.z() > 0)) return false;
-  const Vec3 m = M * r1;
-  const double dot = m.dot(r2);
-  // RayAgreement >= kMinCos^2 without its division.
-  return dot > 0 && dot * dot >= kMinCos * kMinCos * (m.squaredNorm() * r2.squaredNorm());
+  return r1.z() > 0 && r2.z() > 0 && DirectionsAgree(M * r1, r2);
 }
 
 // The second equations, read with rotation M and known r1, are linear in z2: each correspondence

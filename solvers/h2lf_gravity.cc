@@ -5,6 +5,77 @@
 namespace plumb {
 namespace {
 
+using cayley::Quad;
+using cayley::Yaw;
+
+// n . Ry~(s) u as a quadratic in s, with Ry~ = (1 + s^2) Ry = [1-s^2 0 2s; 0 1+s^2 0; -2s 0 1-s^2].
+Quad YawForm(const Vec3& n, const Vec3& u) {
+  const double d = n.dot(u);
+  Quad q;
+  q.c = {d, 2.0 * (n.x() * u.z() - n.z() * u.x()), 2.0 * n.y() * u.y() - d};
+  return q;
+}
+
+// Ry(yaw) v.
+Vec3 TurnY(const Yaw& yaw, const Vec3& v) {
+  return Vec3(yaw.c * v.x() + yaw.s * v.z(), v.y(), yaw.c * v.z() - yaw.s * v.x());
+}
+
+// The sample in the two gravity frames, where Ry(yaw) is all that is left of the rotation. Ray j
+// of camera 1 is u_j = P[j] + z_j axis1 (= R1 r1), that of camera 2 is v_j = Q[j] + w_j axis2.
+// Whatever its depth, a ray stays in its camera's radial plane (through the optical axis and the
+// image point), with normals radial1[j] = P[j] x axis1 and radial2[j] = axis2 x Q[j].
+struct Sample {
+  Vec3 P[2], axis1, radial1[2];  // Camera 1's side, the one Ry turns.
+  Vec3 Q[2], axis2, radial2[2];
+  // Camera 1's side turned by Ry(90 degrees): the yaws come out 90 degrees smaller.
+  Sample Rotated90() const {
+    Sample out = *this;
+    const Yaw quarter{0.0, 1.0};
+    for (int j = 0; j < 2; ++j) {
+      out.P[j] = TurnY(quarter, P[j]);
+      out.radial1[j] = TurnY(quarter, radial1[j]);
+    }
+    out.axis1 = TurnY(quarter, axis1);
+    return out;
+  }
+};
+
+Sample MakeSample(const GravityPair& g, const Vec2* x1, const Vec2* x2) {
+  Sample out;
+  out.axis1 = g.R1_align.col(2);
+  out.axis2 = g.R2_align.col(2);
+  for (int j = 0; j < 2; ++j) {
+    out.P[j] = g.R1_align.col(0) * x1[j].x() + g.R1_align.col(1) * x1[j].y();
+    out.Q[j] = g.R2_align.col(0) * x2[j].x() + g.R2_align.col(1) * x2[j].y();
+    out.radial1[j] = out.P[j].cross(out.axis1);
+    out.radial2[j] = out.axis2.cross(out.Q[j]);
+  }
+  return out;
+}
+
+// Camera 1's vectors of the sample turned by one yaw into camera 2's gravity frame.
+struct Turned {
+  Yaw yaw;
+  Vec3 P[2], axis1;
+};
+Turned Turn(const Sample& sample, const Yaw& yaw) {
+  return {yaw, {TurnY(yaw, sample.P[0]), TurnY(yaw, sample.P[1])}, TurnY(yaw, sample.axis1)};
+}
+
+// R2^T Ry(yaw) R1, a column at a time.
+Mat3 RelativeRotation(const GravityPair& g, const Yaw& yaw) {
+  Mat3 M;
+  for (int j = 0; j < 3; ++j) {
+    M.col(j).noalias() = g.R2_align.transpose() * TurnY(yaw, g.R1_align.col(j));
+  }
+  return M;
+}
+
+// Sample rays that agree to this sine of their angle are an exact solution (a noise-free sample):
+// a Gauss-Newton step would move it by about as much, below the solver's own rounding.
+constexpr double kExactSine = 1e-14;
+
 struct FocalTau {
   double f, tau;
 };
@@ -38,27 +109,6 @@ int SolveIdentity(const Vec2* x1, const Vec2* x2, FocalTau out[2]) {
   return count;
 }
 
-// Gauss-Newton in (t, f, tau) over rows one and two of both points (a, b: squared radii).
-void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, const double* a,
-            const double* b, cayley::Yaw* yaw, Mat3* M, double* f, double* tau) {
-  for (int step_index = 0; step_index < cayley::kRefinementSteps; ++step_index) {
-    const Mat3 dM = family.CayleyDerivativeAt(*yaw);
-    cayley::GaussNewton<3> gn;
-    for (int j = 0; j < 2; ++j) {
-      const Vec3 r1(x1[j].x(), x1[j].y(), *f + *tau * a[j]);
-      Mat3 dm;
-      dm << dM * r1, M->col(2), a[j] * M->col(2);
-      gn.Add(*M * r1, dm, x2[j], *f + *tau * b[j], Eigen::RowVector3d(0, 1, b[j]));
-    }
-    Vec3 step;
-    if (!gn.Step(&step)) return;
-    *yaw = cayley::Compose(*yaw, cayley::YawFromCayley(step[0]));
-    *M = family.At(*yaw);
-    *f += step[1];
-    *tau += step[2];
-  }
-}
-
 }  // namespace
 
 int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
@@ -67,15 +117,34 @@ int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
   if (!(g.distortion_scale_px > 0) || !cayley::ValidInput(g, x1_px, x2_px, 2)) return 0;
   const double scale = cayley::SampleScale(x1_px, x2_px, 2);
   if (!(scale > 0)) return 0;
-  const Vec2 x1[2] = {x1_px[0] / scale, x1_px[1] / scale};
-  const Vec2 x2[2] = {x2_px[0] / scale, x2_px[1] / scale};
+  const double inverse_scale = 1.0 / scale;
+  const Vec2 x1[2] = {x1_px[0] * inverse_scale, x1_px[1] * inverse_scale};
+  const Vec2 x2[2] = {x2_px[0] * inverse_scale, x2_px[1] * inverse_scale};
   const double a[2] = {x1[0].squaredNorm(), x1[1].squaredNorm()};
   const double b[2] = {x2[0].squaredNorm(), x2[1].squaredNorm()};
   // Equal radii in image 1 cannot separate f from tau (this includes identical points).
   if (!(std::abs(a[1] - a[0]) > 1e-9 * (a[0] + a[1]))) return 0;
+  const double inverse_da = 1.0 / (a[1] - a[0]);
   const double lambda_from_mu = g.distortion_scale_px * g.distortion_scale_px / (scale * scale);
+  const Sample sample = MakeSample(g, x1, x2);
 
-  const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
+  // Positive depths on every sample ray and agreeing directions, read in the gravity frames. The
+  // rays m_j = Ry u_j are kept for the refinement, and *exact says whether all agree to rounding.
+  const auto feasible_turned = [&](const Turned& t, double f, double tau, Vec3 m[2], bool* exact) {
+    if (!(f > 0)) return false;
+    *exact = true;
+    for (int j = 0; j < 2; ++j) {
+      const double z = f + tau * a[j], w = f + tau * b[j];
+      if (!(z > 0) || !(w > 0)) return false;
+      m[j] = t.P[j] + z * t.axis1;
+      const Vec3 v = sample.Q[j] + w * sample.axis2;
+      if (!cayley::DirectionsAgree(m[j], v)) return false;
+      *exact = *exact && m[j].cross(v).squaredNorm() <=
+                             kExactSine * kExactSine * (m[j].squaredNorm() * v.squaredNorm());
+    }
+    return true;
+  };
+  // The same in camera 2's frame, as returned.
   const auto feasible = [&](const Mat3& M, double f, double tau) {
     if (!(f > 0)) return false;
     for (int j = 0; j < 2; ++j) {
@@ -85,10 +154,35 @@ int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
     }
     return true;
   };
-  // Only feasible roots are refined; the refined solution must stay feasible.
-  const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f, double tau) {
-    if (!feasible(M, f, tau)) return;
-    Refine(family, x1, x2, a, b, &yaw, &M, &f, &tau);
+  // Only feasible roots are refined, by one Gauss-Newton step in (t, f, tau) over rows one and two
+  // of both points in camera 2's frame (m = M r1 = R2^T Ry u, dm/dt = 2 g2 x m with g2 = R2^T e_y
+  // camera 2's gravity, dm/df = M e3); the refined solution must stay feasible.
+  const Vec3 gravity2 = g.R2_align.row(1).transpose();
+  const auto emit = [&](const Turned& t, double f, double tau) {
+    Vec3 m[2];
+    bool exact;
+    if (!feasible_turned(t, f, tau, m, &exact)) return;
+    Yaw yaw = t.yaw;
+    if (exact) {  // Nothing for a step to reduce.
+      const double lambda = tau / f * lambda_from_mu;
+      cayley::EmitModel(RelativeRotation(g, yaw), yaw, f * scale, f * scale, lambda, lambda, out);
+      return;
+    }
+    cayley::GaussNewton<3> gn;
+    const Vec3 m_axis = g.R2_align.transpose() * t.axis1;
+    for (int j = 0; j < 2; ++j) {
+      const Vec3 m_j = g.R2_align.transpose() * m[j];
+      Mat3 dm;
+      dm << 2.0 * gravity2.cross(m_j), m_axis, a[j] * m_axis;
+      gn.Add(m_j, dm, x2[j], f + tau * b[j], Eigen::RowVector3d(0, 1, b[j]));
+    }
+    Vec3 step;
+    if (gn.Step(&step)) {
+      yaw = cayley::Compose(yaw, cayley::YawFromCayley(step[0]));
+      f += step[1];
+      tau += step[2];
+    }
+    const Mat3 M = RelativeRotation(g, yaw);
     if (!feasible(M, f, tau)) return;
     const double lambda = tau / f * lambda_from_mu;
     cayley::EmitModel(M, yaw, f * scale, f * scale, lambda, lambda, out);
@@ -101,43 +195,37 @@ int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
       const double f = solutions[i].f, tau = solutions[i].tau;
       const Vec3 r1(x1[0].x(), x1[0].y(), f + tau * a[0]);
       const Vec3 r2(x2[0].x(), x2[0].y(), f + tau * b[0]);
-      const cayley::Yaw yaw = cayley::IdentityYaw(r1, r2);
-      emit(yaw, family.At(yaw), f, tau);
+      emit(Turn(sample, cayley::IdentityYaw(r1, r2)), f, tau);
     }
     return out->size;
   }
 
-  const auto build = [&](const cayley::YawFamily& f) {
-    const cayley::QuadVec Q = f.CayleyTimesAxis();
-    const cayley::ThirdRow p1 = cayley::MakeThirdRow(f, Q, x1[0], x2[0]);
-    const cayley::ThirdRow p2 = cayley::MakeThirdRow(f, Q, x1[1], x2[1]);
-    // f = F / Delta and tau = T / Delta with Delta = (a2 - a1) D1 D2; z2 of point 1 is
-    // Z2 / Delta with Z2 = F + b1 T; z1 of point 1 is -N1 / D1.
-    const auto D1D2 = p1.D * p2.D;
-    const auto delta = (a[1] - a[0]) * D1D2;
-    const auto Z2 = (a[0] - b[0]) * (p1.D * p2.N) + (b[0] - a[1]) * (p1.N * p2.D);
-    // (P + z1 Q) D1 = P D1 - N1 Q vanishes at s = +-i (see OnePointQuartic): its quotient by
-    // 1 + s^2 makes the sextic without the octic.
-    const auto wz = poly::DivideByOnePlusSquare(p1.P.z * p1.D - p1.N * Q.z);
-    if (std::abs(x2[0].y()) >= std::abs(x2[0].x())) {
-      const auto wy = poly::DivideByOnePlusSquare(p1.P.y * p1.D - p1.N * Q.y);
-      return x2[0].y() * (delta * wz) - Z2 * wy;
-    }
-    const auto wx = poly::DivideByOnePlusSquare(p1.P.x * p1.D - p1.N * Q.x);
-    return Z2 * wx - x2[0].x() * (delta * wz);
+  // Camera 2's radial planes give z_j = -N_j / D_j (the third rows of r2 x M r1), and camera 1's
+  // radial plane of point 1 gives w_1 = -Nw / Dw. With z_j = f + tau a_j and w = f + tau b, the
+  // three depths satisfy (a2 - a1) w_1 = (a2 - b1) z_1 + (b1 - a1) z_2: times -Dw D1 D2, a sextic.
+  const auto build = [&](const Sample& s) {
+    const Quad N0 = YawForm(s.radial2[0], s.P[0]), D0 = YawForm(s.radial2[0], s.axis1);
+    const Quad N1 = YawForm(s.radial2[1], s.P[1]), D1 = YawForm(s.radial2[1], s.axis1);
+    const Quad Nw = YawForm(s.Q[0], s.radial1[0]), Dw = YawForm(s.axis2, s.radial1[0]);
+    const auto depths = (a[1] - b[0]) * (N0 * D1) + (b[0] - a[0]) * (N1 * D0);
+    return (a[1] - a[0]) * (Nw * (D0 * D1)) - Dw * depths;
   };
-  cayley::Yaw yaws[cayley::kMaxYaws];
-  const int count = cayley::CayleyYaws<6>(family, build, yaws);
+  Yaw yaws[cayley::kMaxYaws];
+  const int count = cayley::CayleyYaws<6>(sample, build, yaws);
   for (int i = 0; i < count; ++i) {
-    // Roots with a ray behind camera 1 are rejected before the rotation is built.
-    const Eigen::Matrix<double, 2, 3> top = family.TopRowsAt(yaws[i]);
-    double z1[2];
-    if (!cayley::DepthFromThirdRow(top, x1[0], x2[0], &z1[0]) ||
-        !cayley::DepthFromThirdRow(top, x1[1], x2[1], &z1[1]) || !(z1[0] > 0) || !(z1[1] > 0)) {
-      continue;
+    // Roots with a ray behind camera 1 are rejected before anything else is built.
+    const Turned t = Turn(sample, yaws[i]);
+    double z[2];
+    bool in_front = true;
+    for (int j = 0; j < 2 && in_front; ++j) {
+      const double D = sample.radial2[j].dot(t.axis1);
+      // D is the radial plane's sensitivity to z; near zero the plane says nothing about z.
+      in_front = std::abs(D) > 1e-10 * (std::abs(x2[j].x()) + std::abs(x2[j].y())) &&
+                 (z[j] = -sample.radial2[j].dot(t.P[j]) / D) > 0;
     }
-    const double tau = (z1[1] - z1[0]) / (a[1] - a[0]);
-    emit(yaws[i], family.At(yaws[i]), z1[0] - tau * a[0], tau);
+    if (!in_front) continue;
+    const double tau = (z[1] - z[0]) * inverse_da;
+    emit(t, z[0] - tau * a[0], tau);
   }
   return out->size;
 }
