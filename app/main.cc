@@ -1,5 +1,7 @@
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <iostream>
+#include <new>
 
 #include "app/commands.h"
 #include "app/exit_codes.h"
@@ -20,6 +22,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? plumb::app::kExitSuccess : plumb::app::kExitUsage;
+  } catch (const std::bad_alloc&) {
+    // Last line of defence in a batch: a message and an exit code rather than an abort.
+    std::cerr << "plumb: out of memory\n";
+    return plumb::app::kExitStitchFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "plumb: internal error: " << e.what() << "\n";
+    return plumb::app::kExitStitchFailed;
   }
   if (app.get_subcommands().empty()) {
     std::cout << app.help();

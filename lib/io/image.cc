@@ -1,5 +1,6 @@
 #include "lib/io/image.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -54,12 +55,51 @@ std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error)
     *error = path.string() + ": cannot read as an image (" + OiioError(nullptr) + ")";
     return nullptr;
   }
-  if (in->spec().width <= 0 || in->spec().height <= 0 || in->spec().nchannels <= 0) {
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
     *error = path.string() + ": image has no pixels";
+    return nullptr;
+  }
+  const uintmax_t file_bytes = fs::file_size(path, ec);
+  const double claimed_bytes = static_cast<double>(spec.width) * spec.height * spec.nchannels *
+                               static_cast<double>(spec.format.size());
+  if (!ec && std::string(in->format_name()) != "heif" &&
+      claimed_bytes > kMaxCompressionRatio * static_cast<double>(file_bytes)) {
+    *error = path.string() + ": the header claims " + std::to_string(spec.width) + "x" +
+             std::to_string(spec.height) + " pixels, more than its " + std::to_string(file_bytes) +
+             " bytes can hold (truncated or corrupt)";
     return nullptr;
   }
   return in;
 }
+
+// OpenImageIO's writers write through this into a PendingFile, which keeps the first error.
+class PendingFileProxy final : public OIIO::Filesystem::IOProxy {
+ public:
+  PendingFileProxy(const std::string& name, PendingFile* file)
+      : IOProxy(name, Write), file_(file) {}
+  const char* proxytype() const override { return "plumb:pending-file"; }
+  size_t write(const void* data, size_t size) override {
+    const size_t n = file_->Write(data, size, m_pos);
+    m_pos += static_cast<int64_t>(n);
+    return n;
+  }
+  size_t pwrite(const void* data, size_t size, int64_t offset) override {
+    return file_->Write(data, size, offset);
+  }
+  size_t read(void* data, size_t size) override {
+    const size_t n = file_->Read(data, size, m_pos);
+    m_pos += static_cast<int64_t>(n);
+    return n;
+  }
+  size_t pread(void* data, size_t size, int64_t offset) override {
+    return file_->Read(data, size, offset);
+  }
+  size_t size() const override { return static_cast<size_t>(file_->Size()); }
+
+ private:
+  PendingFile* file_;
+};
 
 // The stored pixels as displayed: EXIF says where the stored row 0 and column 0 belong.
 cv::Mat ApplyOrientation(const cv::Mat& stored, int orientation) {
@@ -128,6 +168,7 @@ std::string LoadOptions::Check() const {
   if (!(scale > 0.0 && scale <= 1.0))
     return "scale must be in (0, 1], got " + std::to_string(scale);
   if (max_dimension < 0) return "max_dimension must be >= 0, got " + std::to_string(max_dimension);
+  if (max_pixels <= 0) return "max_pixels must be > 0, got " + std::to_string(max_pixels);
   return "";
 }
 
@@ -189,6 +230,11 @@ IoStatus LoadImage(OpenedImage* opened, const LoadOptions& options, LoadedImage*
   } else if (spec.format == OIIO::TypeDesc::UINT16) {
     depth = CV_16U, type = OIIO::TypeDesc::UINT16, unit = 1.0 / 65535.0;
   }
+  if (static_cast<double>(width) * height > static_cast<double>(options.max_pixels)) {
+    return IoStatus::Error(path.string() + ": " + std::to_string(width) + "x" +
+                           std::to_string(height) + " pixels, more than the limit of " +
+                           std::to_string(options.max_pixels) + " for decoding");
+  }
   cv::Mat decoded;
   try {
     decoded.create(height, width, CV_MAKETYPE(depth, channels));
@@ -199,6 +245,11 @@ IoStatus LoadImage(OpenedImage* opened, const LoadOptions& options, LoadedImage*
   if (!in->read_image(0, 0, 0, channels, type, decoded.data, OIIO::AutoStride,
                       static_cast<OIIO::stride_t>(decoded.step[0]))) {
     return IoStatus::Error(path.string() + ": cannot decode pixels (" + OiioError(in.get()) + ")");
+  }
+  // A decoder that papered over damage says so only here: libjpeg fills a truncated file with grey
+  // and warns "Premature end of JPEG file".
+  if (const std::string warning = in->geterror(); !warning.empty()) {
+    return IoStatus::Error(path.string() + ": cannot decode pixels (" + warning + ")");
   }
   in->close();
 
@@ -306,29 +357,79 @@ IoStatus WriteImage(const fs::path& path, const cv::Mat& pixels, const WriteOpti
     buffer_type = OIIO::TypeDesc::FLOAT;
   }
 
-  const fs::path temporary = TemporaryPathFor(path);
-  auto out = OIIO::ImageOutput::create(temporary.string());
-  if (!out) {
-    return IoStatus::Error(path.string() + ": no writer for this format (" + OIIO::geterror() +
-                           ")");
+  ImageFileOutput out;
+  if (const IoStatus s = out.Open(path, spec, options.overwrite); !s.ok) return s;
+  if (const IoStatus s = out.WriteScanlines(0, buffer.rows, buffer_type, buffer.data,
+                                            static_cast<OIIO::stride_t>(buffer.step[0]));
+      !s.ok) {
+    return s;
   }
-  auto fail = [&](const std::string& what) {
-    std::string message = out->geterror();
-    if (message.empty()) message = OIIO::geterror();
-    out.reset();  // Close the file before removing it.
-    std::error_code ec;
-    fs::remove(temporary, ec);
-    return IoStatus::Error(path.string() + ": " + what +
-                           (message.empty() ? "" : " (" + message + ")"));
-  };
-  if (!out->open(temporary.string(), spec)) return fail("cannot create the file");
-  if (!out->write_image(buffer_type, buffer.data, OIIO::AutoStride,
-                        static_cast<OIIO::stride_t>(buffer.step[0]))) {
-    return fail("cannot write the pixels");
+  return out.Commit();
+}
+
+struct ImageFileOutput::State {
+  // Destroyed in reverse: the writer (which may still flush) before the proxy and the file.
+  PendingFile file;
+  std::unique_ptr<PendingFileProxy> proxy;
+  std::unique_ptr<OIIO::ImageOutput> image;
+};
+
+ImageFileOutput::ImageFileOutput() = default;
+
+ImageFileOutput::~ImageFileOutput() = default;  // ~PendingFile discards an uncommitted file.
+
+void ImageFileOutput::Discard() { state_.reset(); }
+
+IoStatus ImageFileOutput::Fail(const std::string& what) {
+  std::string message;
+  if (state_ && state_->file.error_number() != 0) {
+    message = WriteFailure(path_, state_->file.error_number());
+  } else {
+    std::string detail = state_ && state_->image ? state_->image->geterror() : "";
+    if (detail.empty()) detail = OIIO::geterror();
+    message = path_.string() + ": " + what + (detail.empty() ? "" : " (" + detail + ")");
   }
-  if (!out->close()) return fail("cannot finish the file");
-  out.reset();
-  return CommitTemporary(temporary, path, options.overwrite);
+  Discard();
+  return IoStatus::Error(message);
+}
+
+IoStatus ImageFileOutput::Open(const fs::path& path, const OIIO::ImageSpec& spec, bool overwrite) {
+  Discard();
+  path_ = path;
+  state_ = std::make_unique<State>();
+  if (const IoStatus s = state_->file.Create(path, overwrite); !s.ok) {
+    Discard();
+    return s;
+  }
+  state_->image = OIIO::ImageOutput::create(path.string());  // The writer for the extension.
+  if (!state_->image) return Fail("no writer for this format");
+  state_->proxy = std::make_unique<PendingFileProxy>(path.string(), &state_->file);
+  OIIO::ImageSpec with_proxy = spec;
+  void* proxy = state_->proxy.get();
+  with_proxy.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+  if (!state_->image->open(path.string(), with_proxy)) return Fail("cannot create the file");
+  return IoStatus::Ok();
+}
+
+IoStatus ImageFileOutput::WriteScanlines(int y_begin, int y_end, OIIO::TypeDesc type,
+                                         const void* data, OIIO::stride_t y_stride) {
+  if (!state_ || !state_->image) return IoStatus::Error(path_.string() + ": not open");
+  if (!state_->image->write_scanlines(y_begin, y_end, 0, type, data, OIIO::AutoStride, y_stride) ||
+      state_->file.error_number() != 0) {
+    return Fail("cannot write the pixels");
+  }
+  return IoStatus::Ok();
+}
+
+IoStatus ImageFileOutput::Commit() {
+  if (!state_ || !state_->image) return IoStatus::Error(path_.string() + ": not open");
+  if (!state_->image->close() || state_->file.error_number() != 0) {
+    return Fail("cannot finish the file");
+  }
+  state_->image.reset();
+  const IoStatus s = state_->file.Commit();
+  Discard();
+  return s;
 }
 
 }  // namespace plumb::io

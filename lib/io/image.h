@@ -18,6 +18,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -50,6 +51,9 @@ struct LoadedImage {
 struct LoadOptions {
   double scale = 1.0;     // Work scale in (0, 1]: downscale (with area averaging) by this factor.
   int max_dimension = 0;  // When > 0, also downscale so that max(cols, rows) <= this [px].
+  // Larger images are refused before decoding, which holds the full resolution: 200 Mpx is 600 MB
+  // at 8 bits per channel, 1.2 GB at 16 [px].
+  int64_t max_pixels = 200'000'000;
 
   std::string Check() const;  // Empty when valid, else names the bad field.
 };
@@ -72,16 +76,21 @@ struct OpenedImage {
   std::unique_ptr<OIIO::ImageInput> input;  // Null once the pixels have been loaded.
 };
 
-// Opens path and reads its header. Errors name the file: missing, not an image, no pixels.
+// Opens path and reads its header. Errors name the file: missing, not an image, no pixels, or a
+// header claiming more pixels than the file can hold: no format we read compresses by more than
+// kMaxCompressionRatio (deflate and LZW stay below 1500:1, JPEG below 1100:1), so a 20000x20000
+// header in a small file is refused without allocating anything. HEIF is exempt (HEVC can code a
+// flat image in almost nothing).
+constexpr double kMaxCompressionRatio = 4096;  // Decoded bytes (stored pixel type) per file byte.
 IoStatus OpenImage(const std::filesystem::path& path, OpenedImage* image);
 
 // Reads the header only (size, orientation, format, EXIF focal) without decoding pixels.
 IoStatus ReadImageInfo(const std::filesystem::path& path, ImageInfo* info);
 
-// Decodes subimage 0 at full resolution (8/16-bit integer formats are decoded in their own type
-// and converted to float only after downscaling, so a 12000x6000 panorama costs its 8-bit size),
-// then downscales to the work scale with cv::INTER_AREA and applies the EXIF orientation. Errors
-// name the file.
+// Decodes subimage 0 at full resolution (refusing more than options.max_pixels; 8/16-bit integer
+// formats are decoded in their own type and converted to float only after downscaling, so a
+// 12000x6000 panorama costs its 8-bit size), then downscales to the work scale with cv::INTER_AREA
+// and applies the EXIF orientation. Errors name the file.
 IoStatus LoadImage(const std::filesystem::path& path, const LoadOptions& options,
                    LoadedImage* image);
 // The same from an opened file, which it closes (opened->input is null afterwards).
@@ -100,8 +109,9 @@ struct WriteOptions {
 //   .png        8-bit (or 16-bit with png_16bit)
 //   .tif/.tiff  16-bit integer
 //   .exr        half float, values kept (> 1 included)
-// Integer formats clamp to [0, 1] and round. The image goes to a temporary file in the target's
-// folder, renamed onto the target only when complete: a failed write leaves no partial file.
+// Integer formats clamp to [0, 1] and round. The image goes to an unnamed file in the target's
+// folder (ImageFileOutput below), named only when complete: a failed write, a full disk or a
+// killed process leaves no partial file.
 // The pixel type written for path's extension (the table above); an error for another extension.
 IoStatus OutputFileType(const std::filesystem::path& path, const WriteOptions& options,
                         OIIO::TypeDesc* type);
@@ -113,5 +123,33 @@ IoStatus OutputSpec(const std::filesystem::path& path, int width, int height, in
 
 IoStatus WriteImage(const std::filesystem::path& path, const cv::Mat& pixels,
                     const WriteOptions& options);
+
+// An OpenImageIO writer whose bytes go to a PendingFile (lib/io/atomic_file.h): nothing appears
+// at the path before Commit(), not even after a kill -9. The file itself catches a failed write
+// (a full disk), whatever the format's library makes of it (libjpeg would end the process,
+// libpng only prints a warning). Both writers (WriteImage, image_stream.h) use it.
+class ImageFileOutput {
+ public:
+  ImageFileOutput();
+  ~ImageFileOutput();  // Discards the file unless committed.
+  ImageFileOutput(const ImageFileOutput&) = delete;
+  ImageFileOutput& operator=(const ImageFileOutput&) = delete;
+
+  // Starts the file for path (format by its extension) with spec; without overwrite an existing
+  // path is refused. Errors name path.
+  IoStatus Open(const std::filesystem::path& path, const OIIO::ImageSpec& spec, bool overwrite);
+  // Rows [y_begin, y_end) of pixels of type, y_stride [bytes] apart.
+  IoStatus WriteScanlines(int y_begin, int y_end, OIIO::TypeDesc type, const void* data,
+                          OIIO::stride_t y_stride);
+  // Closes the image and puts the file at the path. Errors name the path; a full disk says so.
+  IoStatus Commit();
+  void Discard();
+
+ private:
+  IoStatus Fail(const std::string& what);
+  struct State;
+  std::unique_ptr<State> state_;
+  std::filesystem::path path_;
+};
 
 }  // namespace plumb::io

@@ -3,46 +3,28 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <system_error>
 
-#include "lib/io/atomic_file.h"
 #include "lib/version.h"
 
 namespace plumb::io {
 
 namespace fs = std::filesystem;
 
-struct ImageStreamWriter::Output {
-  std::unique_ptr<OIIO::ImageOutput> image;
-};
-
 ImageStreamWriter::ImageStreamWriter() = default;
 
-ImageStreamWriter::~ImageStreamWriter() { Discard(); }
-
-void ImageStreamWriter::Discard() {
-  if (out_ && out_->image) out_->image->close();  // Closed before removal.
-  out_.reset();
-  if (!temporary_.empty()) {
-    std::error_code ec;
-    fs::remove(temporary_, ec);
-    temporary_.clear();
-  }
-}
+ImageStreamWriter::~ImageStreamWriter() = default;  // out_ drops an uncommitted file.
 
 IoStatus ImageStreamWriter::Fail(const std::string& what) {
-  std::string message = out_ && out_->image ? out_->image->geterror() : "";
-  if (message.empty()) message = OIIO::geterror();
-  Discard();
-  return IoStatus::Error(path_.string() + ": " + what +
-                         (message.empty() ? "" : " (" + message + ")"));
+  out_.Discard();
+  open_ = false;
+  return IoStatus::Error(path_.string() + ": " + what);
 }
 
 IoStatus ImageStreamWriter::Open(const fs::path& path, cv::Size size, int channels,
                                  const WriteOptions& options, const PanoramaMetadata& metadata) {
-  Discard();
+  out_.Discard();
+  open_ = false;
   path_ = path;
-  options_ = options;
   size_ = size;
   channels_ = channels;
   next_row_ = 0;
@@ -65,20 +47,13 @@ IoStatus ImageStreamWriter::Open(const fs::path& path, cv::Size size, int channe
   if (metadata.hfov_deg > 0) {
     spec.attribute("plumb:hfov_deg", static_cast<float>(metadata.hfov_deg));
   }
-
-  temporary_ = TemporaryPathFor(path);
-  out_ = std::make_unique<Output>();
-  out_->image = OIIO::ImageOutput::create(temporary_.string());
-  if (!out_->image) {
-    temporary_.clear();
-    return Fail("no writer for this format");
-  }
-  if (!out_->image->open(temporary_.string(), spec)) return Fail("cannot create the file");
+  if (const IoStatus s = out_.Open(path, spec, options.overwrite); !s.ok) return s;
+  open_ = true;
   return IoStatus::Ok();
 }
 
 IoStatus ImageStreamWriter::WriteRows(const cv::Mat& rows) {
-  if (!out_) return IoStatus::Error(path_.string() + ": not open");
+  if (!open_) return IoStatus::Error(path_.string() + ": not open");
   if (rows.depth() != CV_32F || rows.channels() != channels_ || rows.cols != size_.width ||
       next_row_ + rows.rows > size_.height) {
     return Fail("rows of the wrong type, width or count");
@@ -90,26 +65,24 @@ IoStatus ImageStreamWriter::WriteRows(const cv::Mat& rows) {
   const OIIO::TypeDesc type = depth_ == CV_8U    ? OIIO::TypeDesc::UINT8
                               : depth_ == CV_16U ? OIIO::TypeDesc::UINT16
                                                  : OIIO::TypeDesc::FLOAT;
-  if (!out_->image->write_scanlines(next_row_, next_row_ + buffer.rows, 0, type, buffer.data,
-                                    OIIO::AutoStride,
-                                    static_cast<OIIO::stride_t>(buffer.step[0]))) {
-    return Fail("cannot write the pixels (disk full?)");
+  if (const IoStatus s = out_.WriteScanlines(next_row_, next_row_ + buffer.rows, type, buffer.data,
+                                             static_cast<OIIO::stride_t>(buffer.step[0]));
+      !s.ok) {
+    open_ = false;
+    return s;
   }
   next_row_ += buffer.rows;
   return IoStatus::Ok();
 }
 
 IoStatus ImageStreamWriter::Commit() {
-  if (!out_) return IoStatus::Error(path_.string() + ": not open");
+  if (!open_) return IoStatus::Error(path_.string() + ": not open");
   if (next_row_ != size_.height) {
     return Fail("only " + std::to_string(next_row_) + " of " + std::to_string(size_.height) +
                 " rows were written");
   }
-  if (!out_->image->close()) return Fail("cannot finish the file");
-  out_.reset();
-  const fs::path temporary = temporary_;
-  temporary_.clear();  // CommitTemporary removes it on failure.
-  return CommitTemporary(temporary, path_, options_.overwrite);
+  open_ = false;
+  return out_.Commit();
 }
 
 }  // namespace plumb::io

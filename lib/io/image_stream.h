@@ -1,6 +1,7 @@
 // Writing an image row by row, so that a panorama never has to be held whole: the rows go in
-// order to a temporary file beside the target (OpenImageIO scanlines), which Commit() renames onto
-// the target. Without Commit() (a failed stitch) the temporary is removed: no partial file.
+// order to an unnamed file beside the target (OpenImageIO scanlines through io::ImageFileOutput),
+// which Commit() names as the target. Without Commit() (a failed stitch, a full disk, a killed
+// process) nothing appears: no partial file, no temporary left behind.
 //
 // Formats by extension, as io::WriteImage: .jpg/.jpeg 8-bit (jpeg_quality), .png 8-bit (16 with
 // png_16bit), .tif/.tiff 16-bit, .exr half float (values kept, > 1 included). Integer formats
@@ -8,7 +9,6 @@
 #pragma once
 
 #include <filesystem>
-#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -27,7 +27,7 @@ struct PanoramaMetadata {
 class ImageStreamWriter {
  public:
   ImageStreamWriter();
-  ~ImageStreamWriter();  // Removes the temporary unless committed.
+  ~ImageStreamWriter();  // Drops the file unless committed.
   ImageStreamWriter(const ImageStreamWriter&) = delete;
   ImageStreamWriter& operator=(const ImageStreamWriter&) = delete;
 
@@ -38,20 +38,18 @@ class ImageStreamWriter {
                 const WriteOptions& options, const PanoramaMetadata& metadata);
   // The next rows, top to bottom: CV_32F with the image's channel count and width.
   IoStatus WriteRows(const cv::Mat& rows);
-  // After the last row: closes the file and moves it onto the target (refusing an existing one
-  // without overwrite).
+  // After the last row: closes the file and puts it at the target (refusing an existing one
+  // without overwrite). A write error (a full disk) fails here or in WriteRows, naming the path.
   IoStatus Commit();
 
   int rows_written() const { return next_row_; }
 
  private:
   IoStatus Fail(const std::string& what);
-  void Discard();
 
-  struct Output;
-  std::unique_ptr<Output> out_;
-  std::filesystem::path path_, temporary_;
-  WriteOptions options_;
+  ImageFileOutput out_;
+  bool open_ = false;
+  std::filesystem::path path_;
   cv::Size size_;
   int channels_ = 0;
   int next_row_ = 0;

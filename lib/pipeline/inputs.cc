@@ -22,7 +22,10 @@ io::IoStatus ListImages(const std::vector<fs::path>& args,
     if (fs::is_directory(arg, ec)) {
       std::vector<fs::path> found;
       for (const fs::directory_entry& entry : fs::directory_iterator(arg, ec)) {
-        if (entry.is_regular_file() && IsImageFile(entry.path())) found.push_back(entry.path());
+        std::error_code entry_ec;  // An entry that cannot be inspected is not an image.
+        if (entry.is_regular_file(entry_ec) && IsImageFile(entry.path())) {
+          found.push_back(entry.path());
+        }
       }
       if (ec)
         return io::IoStatus::Error(arg.string() + ": cannot list the folder: " + ec.message());
