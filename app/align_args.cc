@@ -32,6 +32,8 @@ void AddAlignArgs(CLI::App* cmd, AlignArgs* args) {
   cmd->add_flag("--strict", args->strict,
                 "An unreadable or corrupt image is an error (exit 3) instead of being skipped");
   cmd->add_flag("--no-gravity", args->no_gravity, "Ignore the sidecars' gravity");
+  cmd->add_flag("--trust-gravity", args->trust_gravity,
+                "Use every image's gravity as given (no check against the overlapping images)");
   cmd->add_option("--threshold", args->threshold_px, "Pairwise inlier threshold [px]")
       ->capture_default_str();
   cmd->add_option("--keypoints", args->keypoints, "SIFT keypoints per image")
@@ -51,6 +53,7 @@ std::string MakeAlignOptions(const AlignArgs& args, pipeline::RunAlignOptions* o
   if (args.focal_px != 0) options->focal_px = args.focal_px;
   if (args.focal_35mm != 0) options->focal_35mm = args.focal_35mm;
   options->use_gravity = !args.no_gravity;
+  options->check_gravity = !args.trust_gravity;
   options->pair.ransac.threshold_px = args.threshold_px;
   options->pair.ransac.seed = args.seed;
   options->features.max_keypoints = args.keypoints;
@@ -111,6 +114,11 @@ void PrintAlignment(const pipeline::RunAlignResult& result) {
   }
   for (const pipeline::SkippedInput& skipped : result.skipped) {
     std::cerr << "warning: skipped " << skipped.reason << " (--strict makes this an error)\n";
+  }
+  for (const pipeline::DistrustedGravity& d : result.gravity_rejected) {
+    const pipeline::InputImage& input = result.inputs[d.image];
+    std::cerr << "warning: " << input.name << ": gravity " << input.gravity_kind << " ignored: it "
+              << d.reason << " (--trust-gravity keeps it)\n";
   }
   std::cout << std::fixed << std::setprecision(2);
   const auto& panoramas = result.alignment.panoramas;

@@ -25,6 +25,7 @@ struct AlignArgs {
   bool verbose = false;
   bool strict = false;
   bool no_gravity = false;
+  bool trust_gravity = false;
   double threshold_px = 3.0;
   int keypoints = 4000;
   int threads = 0;
@@ -55,7 +56,7 @@ std::string WriteLargestPto(const pipeline::RunAlignResult& result, const std::s
                             bool force);
 
 // One line per panorama and per unregistered image, on stdout; the inputs' warnings (no gravity,
-// unused metadata, skipped unreadable images) on stderr.
+// unused metadata, skipped unreadable images, gravity the overlap contradicts) on stderr.
 void PrintAlignment(const pipeline::RunAlignResult& result);
 
 // --verbose: the time of every stage, one per line on stderr. compose: the stitch's composition

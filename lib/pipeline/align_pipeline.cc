@@ -15,6 +15,19 @@ int Workers(int threads) {
   return threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
+// Runs fn(0 .. count - 1) on Workers(threads) threads, which claim indices in order.
+template <class Fn>
+void ForEachIndex(int count, int threads, const Fn& fn) {
+  std::atomic<int> next{0};
+  auto work = [&]() {
+    for (int k = next++; k < count; k = next++) fn(k);
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::min(Workers(threads), count); ++w) pool.emplace_back(work);
+  work();
+  for (std::thread& thread : pool) thread.join();
+}
+
 // Each camera model samples with its own minimal solver (minimal_camera left unset): on real
 // distorted pairs (results/pairs/table2.md) undistorted samples whose lambda comes from the least
 // squares fail on 5-20% of the pairs, H1λ(G) and H2λf(G) on none, in about the same time.
@@ -90,6 +103,7 @@ std::string RunAlignOptions::Check() const {
   if (focal_px && focal_35mm) return "give the focal in pixels or as 35 mm equivalent, not both";
   if (threads < 0) return "threads must be >= 0";
   if (!(inferred_gravity_sigma_deg > 0)) return "inferred_gravity_sigma_deg must be positive";
+  if (std::string e = gravity_check.Check(); !e.empty()) return e;
   return "";
 }
 
@@ -166,27 +180,60 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
   // Pairs are independent: workers claim them in order and write their own slot.
   t = Clock::now();
   const robust::PairOptions pair_options = PairOptionsFor(options, result.camera);
-  std::vector<std::optional<alignment::VerifiedPair>> verified(matches.size());
+  robust::PairOptions free_options = pair_options;
+  free_options.use_gravity = false;
   const int num_pairs = static_cast<int>(matches.size());
-  std::atomic<int> next{0}, done{0};
-  if (options.progress) options.progress("pairs", 0, num_pairs);
-  auto work = [&]() {
-    for (int k = next++; k < static_cast<int>(matches.size()); k = next++) {
-      const matching::PairMatches& m = matches[k];
-      const InputImage& a = inputs[m.image_a];
-      const InputImage& b = inputs[m.image_b];
-      const robust::PairData data =
-          MakePairData(loaded.features[m.image_a], loaded.features[m.image_b], m.matches,
-                       PairCameraOf(a), PairCameraOf(b));
-      const robust::PairGeometry geometry = robust::EstimatePairGeometry(data, pair_options);
-      if (geometry.success) verified[k] = ToVerifiedPair(m, data, geometry, a, b);
-      if (options.progress) options.progress("pairs", ++done, num_pairs);
-    }
+  const auto pair_data = [&](int k) {
+    const matching::PairMatches& m = matches[k];
+    return MakePairData(loaded.features[m.image_a], loaded.features[m.image_b], m.matches,
+                        PairCameraOf(inputs[m.image_a]), PairCameraOf(inputs[m.image_b]));
   };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < Workers(options.threads); ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& thread : pool) thread.join();
+  // Per pair: the estimate used by default, and where the gravity check ran, its verdict and the
+  // free fit's estimate (used when one of the two images' gravity is rejected).
+  std::vector<std::optional<alignment::VerifiedPair>> verified(num_pairs), free_verified(num_pairs);
+  std::vector<std::optional<PairGravityVerdict>> verdicts(num_pairs);
+  std::vector<char> free_fitted(num_pairs, 0);
+  std::atomic<int> done{0};
+  if (options.progress) options.progress("pairs", 0, num_pairs);
+  ForEachIndex(num_pairs, options.threads, [&](int k) {
+    const matching::PairMatches& m = matches[k];
+    const InputImage& a = inputs[m.image_a];
+    const InputImage& b = inputs[m.image_b];
+    const robust::PairData data = pair_data(k);
+    const robust::PairGeometry geometry = robust::EstimatePairGeometry(data, pair_options);
+    if (geometry.success) verified[k] = ToVerifiedPair(m, data, geometry, a, b);
+    if (options.check_gravity && geometry.used_gravity) {
+      const PairGravityCheck check =
+          CheckPairGravity(m.image_a, m.image_b, data, geometry, pair_options, a.gravity->sigma_deg,
+                           b.gravity->sigma_deg, options.gravity_check);
+      verdicts[k] = check.verdict;
+      free_fitted[k] = check.free_fit.has_value();
+      if (check.free_fit && check.free_fit->success)
+        free_verified[k] = ToVerifiedPair(m, data, *check.free_fit, a, b);
+    }
+    if (options.progress) options.progress("pairs", ++done, num_pairs);
+  });
+  std::vector<PairGravityVerdict> all_verdicts;
+  for (const std::optional<PairGravityVerdict>& v : verdicts)
+    if (v) all_verdicts.push_back(*v);
+  result.gravity_rejected = DistrustedImages(n, all_verdicts, options.gravity_check);
+  std::vector<char> rejected(n, 0);
+  for (const DistrustedGravity& d : result.gravity_rejected) rejected[d.image] = 1;
+  // The pairs of a rejected image take the free fit, fitted now where the screen skipped it.
+  std::vector<int> refit;
+  for (int k = 0; k < num_pairs; ++k) {
+    if (!verdicts[k] || !(rejected[matches[k].image_a] || rejected[matches[k].image_b])) continue;
+    if (!free_fitted[k]) refit.push_back(k);
+    verified[k] = std::move(free_verified[k]);
+  }
+  ForEachIndex(static_cast<int>(refit.size()), options.threads, [&](int r) {
+    const int k = refit[r];
+    const matching::PairMatches& m = matches[k];
+    const robust::PairData data = pair_data(k);
+    const robust::PairGeometry geometry = robust::EstimatePairGeometry(data, free_options);
+    if (geometry.success)
+      verified[k] = ToVerifiedPair(m, data, geometry, inputs[m.image_a], inputs[m.image_b]);
+  });
   for (std::optional<alignment::VerifiedPair>& v : verified) {
     if (v) result.pairs.push_back(std::move(*v));
   }
@@ -198,6 +245,8 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
   align.threads = options.threads;
   if (options.progress) options.progress("alignment", 0, 1);
   std::vector<alignment::AlignmentImage> alignment_images = AlignmentImagesOf(inputs);
+  for (const DistrustedGravity& d : result.gravity_rejected)
+    alignment_images[d.image].gravity_in_camera.reset();
   result.alignment = alignment::AlignCameras(alignment_images, result.pairs, align);
   if (result.alignment.error.empty() &&
       InferMissingGravity(result.alignment, options.inferred_gravity_sigma_deg,
@@ -220,6 +269,9 @@ report::Report MakeReport(const RunAlignResult& result) {
       image.file = input.name;
       image.camera = pano.cameras[k];
       image.gravity = input.gravity ? input.gravity_kind : "none";
+      for (const DistrustedGravity& d : result.gravity_rejected) {
+        if (d.image == pano.images[k]) image.gravity_rejected = image.gravity + " " + d.reason;
+      }
       panorama.images.push_back(std::move(image));
     }
     panorama.used_gravity = pano.used_gravity;

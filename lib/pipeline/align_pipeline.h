@@ -10,6 +10,7 @@
 #include "lib/alignment/alignment.h"
 #include "lib/features/features.h"
 #include "lib/matching/matching.h"
+#include "lib/pipeline/gravity_check.h"
 #include "lib/pipeline/inputs.h"
 #include "lib/progress.h"
 #include "lib/report/report.h"
@@ -28,6 +29,11 @@ struct RunAlignOptions {
   std::optional<double> focal_px;    // Known focal of every image [px]; else the sidecars'.
   std::optional<double> focal_35mm;  // The same as a 35 mm equivalent [mm].
   bool use_gravity = true;           // False: ignore sidecars' gravity (the non-gravity path).
+  // Check every image's gravity against the images overlapping it (lib/pipeline/gravity_check.h)
+  // and align without the gravity of those it contradicts; false: trust every gravity (an IMU
+  // known to be good; saves the second fit of the pairs that look poor).
+  bool check_gravity = true;
+  GravityCheckOptions gravity_check;
   // A panorama of images with and without gravity is levelled by those with it, and the others
   // get the gravity their registration implies, trusted to this accuracy in the second
   // alignment [deg].
@@ -54,6 +60,10 @@ struct RunAlignResult {
   std::vector<SkippedInput> skipped;  // Unreadable images, left out (reported as unregistered).
   robust::CameraModel camera = robust::CameraModel::kFocalDistortion;  // The model used.
   std::vector<alignment::VerifiedPair> pairs;                          // Successful pair estimates.
+  // Images whose gravity the overlapping images contradict (check_gravity), ascending by image:
+  // aligned as if without gravity (their pairs with the free rotation), then given the down
+  // direction the others imply. Their inputs keep the gravity as read.
+  std::vector<DistrustedGravity> gravity_rejected;
   alignment::Alignment alignment;
   report::Timings timings;  // compose stays 0.
 };
@@ -65,7 +75,7 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
                         const RunAlignOptions& options);
 
 // The report of an alignment (no output, no projection yet); skipped images are unregistered, the
-// reason saying why.
+// reason saying why; an image whose gravity was rejected says so ("gravity_rejected").
 report::Report MakeReport(const RunAlignResult& result);
 
 }  // namespace plumb::pipeline

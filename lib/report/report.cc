@@ -42,7 +42,12 @@ bool KnownGravity(const std::string& gravity) {
 ordered_json ImagesJson(const std::vector<ReportImage>& images) {
   io::GroundTruth truth;
   for (const ReportImage& image : images) truth.images.push_back(TruthImage(image));
-  return ordered_json::parse(io::GroundTruthToJson(truth))["images"];
+  ordered_json out = ordered_json::parse(io::GroundTruthToJson(truth))["images"];
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (!images[i].gravity_rejected.empty())
+      out[i]["gravity_rejected"] = images[i].gravity_rejected;
+  }
+  return out;
 }
 
 ordered_json BundleJson(const alignment::BundleSummary& bundle) {
@@ -243,6 +248,10 @@ bool ReadPanorama(const json& v, const std::string& source, const std::string& w
                         "expected \"sidecar\", \"xmp\" or \"none\", got " + gravity->dump());
     }
     panorama->images.push_back(FromTruth(std::move(truth.images[i])));
+    if (!read->Optional((*images)[i], entry, "gravity_rejected",
+                        &panorama->images.back().gravity_rejected, &Fields::String)) {
+      return false;
+    }
   }
   const auto bundle = v.find("bundle");
   return read->Required(v, where, "output", &panorama->output, &Fields::String) &&

@@ -14,7 +14,10 @@ namespace plumb::report {
 struct ReportImage {
   std::string file;  // As the user named it (relative to the input folder when one was given).
   camera::Camera camera;
-  std::string gravity = "none";  // "sidecar" | "xmp" | "none".
+  std::string gravity = "none";  // "sidecar" | "xmp" | "none": the source it came from.
+  // Why that gravity was not used, written only when set: "sidecar disagrees with 3 of 3
+  // overlapping images by 3.1 deg" (lib/pipeline/gravity_check.h).
+  std::string gravity_rejected;
 };
 
 struct ReportPanorama {

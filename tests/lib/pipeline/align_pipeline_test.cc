@@ -7,12 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "lib/io/sidecar.h"
 #include "tests/support/real_pairs.h"
 #include "tests/support/synth_sets.h"
 #include "tests/support/temp_dir.h"
@@ -104,6 +106,7 @@ TEST_F(AlignPipelineTest, RegistersARingOfViewsAccuratelyAndLevel) {
   ASSERT_EQ(p.images.size(), 12u);
   EXPECT_TRUE(p.used_gravity);
   EXPECT_TRUE(p.bundle.success) << p.bundle.termination;
+  EXPECT_TRUE(result.gravity_rejected.empty());  // Honest sidecars.
   const PanoramaScore score = Score(set, result, 0);
   EXPECT_LT(score.errors.max_relative_rotation_deg, 0.05);
   EXPECT_LT(score.errors.max_focal_rel, 0.002);
@@ -124,6 +127,7 @@ TEST_F(AlignPipelineTest, DisconnectedGroupsBecomeTwoPanoramasLargestFirst) {
   ASSERT_TRUE(result.input_error.empty()) << result.input_error;
   ASSERT_EQ(result.inputs.size(), 7u);
   EXPECT_TRUE(result.alignment.unregistered.empty());
+  EXPECT_TRUE(result.gravity_rejected.empty());
   ASSERT_EQ(result.alignment.panoramas.size(), 2u);
   EXPECT_EQ(SetIndices(set, result, result.alignment.panoramas[0]), (std::vector<int>{0, 1, 2, 3}));
   EXPECT_EQ(SetIndices(set, result, result.alignment.panoramas[1]), (std::vector<int>{4, 5, 6}));
@@ -174,6 +178,74 @@ TEST_F(AlignPipelineTest, AMissingImageIsReportedByName) {
       RunAlign({dir_ / "nothing.jpg", dir_ / "missing.jpg"}, Options(1500));
   EXPECT_NE(result.input_error.find("nothing.jpg"), std::string::npos) << result.input_error;
   EXPECT_TRUE(result.alignment.panoramas.empty());
+}
+
+// Gravity that lies (issue 9): sidecars turned by a few degrees, or upside down, on some views of
+// a ring whose other sidecars are honest at the top of the usual noise (0.2 degrees RMS). The
+// liars are named, and every camera still comes out level, the liars' down direction implied by
+// the honest ones.
+TEST_F(AlignPipelineTest, LyingSidecarsAreRejectedAndEveryCameraStaysLevel) {
+  SynthSet set;
+  synth::SynthOptions views = Views(12, 0, 640, 480, 21);
+  views.gravity_noise_deg = 0.2;
+  AddViews("ring", views, &set);
+  std::vector<io::GravityReading> honest(set.images.size());
+  for (size_t i = 0; i < set.images.size(); ++i) {
+    std::optional<io::GravityReading> reading;
+    ASSERT_TRUE(io::ReadGravitySidecar(set.images[i], &reading).ok);
+    ASSERT_TRUE(reading.has_value());
+    honest[i] = *reading;
+  }
+  // Lie of each view [deg]; 180: the sidecar says upside down.
+  const std::vector<std::vector<std::pair<int, double>>> cases = {
+      {{3, 2.0}, {8, 3.0}},  // Apart.
+      {{5, 5.0}, {6, 5.0}},  // Side by side: their shared pair disagrees too.
+      {{5, 180.0}},
+  };
+  for (const auto& lies : cases) {
+    for (size_t i = 0; i < set.images.size(); ++i) {
+      io::GravityReading reading = honest[i];
+      for (const auto& [view, deg] : lies) {
+        if (view != static_cast<int>(i)) continue;
+        const Vec3 axis = reading.gravity_in_camera.cross(Vec3::UnitZ()).normalized();
+        reading.gravity_in_camera =
+            Eigen::AngleAxisd(deg * M_PI / 180, axis) * reading.gravity_in_camera;
+      }
+      ASSERT_TRUE(
+          io::WriteGravitySidecar(io::SidecarPathFor(set.images[i]), reading, /*overwrite=*/true)
+              .ok);
+    }
+    const RunAlignResult result = RunAlign({dir_ / "ring"}, Options(1000));
+    ASSERT_TRUE(result.input_error.empty()) << result.input_error;
+    EXPECT_TRUE(result.alignment.unregistered.empty());
+    ASSERT_EQ(result.alignment.panoramas.size(), 1u);
+    EXPECT_EQ(result.alignment.panoramas[0].images.size(), 12u);
+    EXPECT_TRUE(result.alignment.panoramas[0].used_gravity);
+    const std::vector<int> in_set = testing::SetIndexOfInputs(set, result);
+    ASSERT_EQ(result.gravity_rejected.size(), lies.size());
+    for (size_t k = 0; k < lies.size(); ++k) {
+      const DistrustedGravity& d = result.gravity_rejected[k];
+      EXPECT_EQ(in_set[d.image], lies[k].first);
+      // The disagreement measured is the lie, give or take the noise of both sidecars.
+      EXPECT_NEAR(d.disagreement_deg, lies[k].second, lies[k].second < 90 ? 0.8 : 20)
+          << result.inputs[d.image].name;
+      std::printf("%s: %s\n", result.inputs[d.image].name.c_str(), d.reason.c_str());
+    }
+    const PanoramaScore score = Score(set, result, 0);
+    EXPECT_LT(score.errors.max_down_deg, 0.3);
+    EXPECT_LT(score.errors.max_relative_rotation_deg, 0.1);
+    // The report keeps where the gravity came from and says it was not used.
+    const report::Report report = MakeReport(result);
+    int rejected = 0;
+    for (const report::ReportImage& image : report.panoramas[0].images) {
+      EXPECT_EQ(image.gravity, "sidecar");
+      if (image.gravity_rejected.empty()) continue;
+      ++rejected;
+      EXPECT_EQ(image.gravity_rejected.rfind("sidecar disagrees with ", 0), 0u)
+          << image.gravity_rejected;
+    }
+    EXPECT_EQ(rejected, static_cast<int>(lies.size()));
+  }
 }
 
 }  // namespace

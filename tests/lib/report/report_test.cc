@@ -44,6 +44,7 @@ Report MakeTestReport() {
   first.images = {Image("IMG_0001.jpg", 0.0, -0.05 / 3.0, "sidecar"),
                   Image("sub/IMG_0002.jpg", 0.7, -0.05 / 3.0, "xmp"),
                   Image("IMG_0003.jpg", -2.9, 0.0, "none")};
+  first.images[0].gravity_rejected = "sidecar disagrees with 3 of 3 overlapping images by 3.1 deg";
   first.output = "pano.jpg";
   first.projection = "equirectangular";
   first.used_gravity = true;
@@ -72,6 +73,7 @@ void ExpectSame(const Report& a, const Report& b) {
       const camera::Camera& d = y.images[i].camera;
       EXPECT_EQ(x.images[i].file, y.images[i].file);
       EXPECT_EQ(x.images[i].gravity, y.images[i].gravity);
+      EXPECT_EQ(x.images[i].gravity_rejected, y.images[i].gravity_rejected);
       EXPECT_EQ(c.width, d.width);
       EXPECT_EQ(c.height, d.height);
       EXPECT_EQ(c.focal_px, d.focal_px);  // Exact: doubles round-trip.
@@ -177,9 +179,20 @@ TEST_F(ReportTest, WrittenJsonHasTheConventionsLayout) {
     for (size_t i = 0; i < truth.images.size(); ++i) {
       const json& image = panorama["images"][i];
       const camera::Camera& camera = truth.images[i].camera;
-      EXPECT_EQ(Keys(image),
-                (std::set<std::string>{"file", "width", "height", "focal_px", "principal_point",
-                                       "distortion", "R_world_from_camera", "gravity"}));
+      std::set<std::string> keys = {"file",
+                                    "width",
+                                    "height",
+                                    "focal_px",
+                                    "principal_point",
+                                    "distortion",
+                                    "R_world_from_camera",
+                                    "gravity"};
+      // Written only when set.
+      if (!truth.images[i].gravity_rejected.empty()) {
+        keys.insert("gravity_rejected");
+        EXPECT_EQ(image["gravity_rejected"], truth.images[i].gravity_rejected);
+      }
+      EXPECT_EQ(Keys(image), keys);
       ASSERT_TRUE(image["file"].is_string());
       EXPECT_EQ(image["file"], truth.images[i].file);
       ASSERT_TRUE(image["width"].is_number_integer());
@@ -295,6 +308,8 @@ TEST_F(ReportTest, MalformedFilesNameTheFileAndKey) {
        "panoramas[1]: images[1]: missing \"width\""},
       {[](json& j) { j["panoramas"][0]["images"][2]["R_world_from_camera"][0][0] = 2; },
        "panoramas[0]: images[2].R_world_from_camera: is not a rotation matrix"},
+      {[](json& j) { j["panoramas"][0]["images"][0]["gravity_rejected"] = 3; },
+       "panoramas[0].images[0].gravity_rejected: expected a string"},
       {[](json& j) { j["panoramas"][0]["images"][1].erase("gravity"); },
        "panoramas[0].images[1]: missing \"gravity\""},
       {[](json& j) { j["panoramas"][0]["images"][0]["gravity"] = "imu"; },
