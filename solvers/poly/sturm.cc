@@ -39,9 +39,6 @@ constexpr double kMultipleRootUlps = 2.0;
 // SolveByCriticalPoints: a critical point with |p| within kDoubleRootUlps * eps of its rounding
 // scale is a double root (the closed forms' rule: rounding moved it into the complex plane).
 constexpr double kDoubleRootUlps = 32.0;
-// Its critical points are solved to about 2^-40 (relative): enough to tell the sign of p between
-// roots, and to find p within rounding of zero at a double root.
-constexpr double kLooseConvergence = 0x1p-20;
 constexpr double kResidualUlps = 1024.0;
 constexpr double kDerivativeUlps = 64.0;
 constexpr double kClusterFraction = 0x1p-10;
@@ -102,12 +99,12 @@ constexpr double kInverse[] = {0.0,     1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4,
 // carried above j are no smaller than 2^up, up = min_{l > j} (L_j - L_l) / (l - j), and those
 // below no larger than 2^down, down = max_{k < j} (L_k - L_j) / (j - k) (L = log2 |c|).
 int EffectiveDegree(const double* c, int n) {
-  double log_mag[kMaxN + 1];
   double max_abs = 0.0;
-  for (int k = 0; k <= n; ++k) {
-    log_mag[k] = Log2Magnitude(c[k]);
-    max_abs = Max(max_abs, std::abs(c[k]));
-  }
+  for (int k = 0; k <= n; ++k) max_abs = Max(max_abs, std::abs(c[k]));
+  // The usual case, a leading coefficient above the tolerance, needs no magnitudes.
+  if (std::abs(c[n]) > kDropTolerance * max_abs) return n;
+  double log_mag[kMaxN + 1];
+  for (int k = 0; k <= n; ++k) log_mag[k] = Log2Magnitude(c[k]);
   double top = 0.0;
   for (int j = n - 1; j >= 0; --j) {
     top = Max(top, std::abs(c[j + 1]));
@@ -822,67 +819,96 @@ int SturmRoots(const double* p, double* roots) {
   return Verify(on_p, chain.square_free, roots, found);
 }
 
-// The root of p (degree N) in (lo, hi), where p is monotone and f_lo = p(lo), f_hi = p(hi) differ
-// in sign, both ends critical points of p or the bound +-1. The start is the second-order Taylor
-// estimate from the end with the smaller |p| (at a critical point p' = 0, so the root is about
-// sqrt(-2 p / p'') away, where Newton would shoot out), then Newton, a step that leaves the
-// bracket replaced by bisection. Once a step is below `converged` relative to x, one more leaves
-// an error of about its square: 2^-26 gives full precision, a looser value suffices for critical
-// points, which only have to tell the sign of p between roots.
+// p, p' and p'' at x with the rounding scale sum |p_i| |x|^i of p there: one Horner pass gives
+// all that SolveByCriticalPoints reads at an interval end (sign, double-root test, start).
+struct EndPoint {
+  double x, f, df, ddf, scale;
+};
 template <int N>
-double MonotoneRoot(const double* p, double lo, double hi, double f_lo, double f_hi,
-                    double converged) {
-  const bool lo_negative = f_lo < 0.0;
-  const bool from_lo = std::abs(f_lo) <= std::abs(f_hi);
-  const double end = from_lo ? lo : hi;
-  double f, df, ddf;
-  HornerWithTwoDerivatives<N>(p, end, &f, &df, &ddf);
-  // f + df h + ddf h^2 / 2 = 0, the root h on the side of the interval (df and h of one sign
-  // relative to f when the end is not critical).
-  const double disc = df * df - 2.0 * f * ddf;
-  double x;
-  if (disc >= 0.0 && ddf != 0.0) {
-    const double root = std::sqrt(disc);
-    const double h1 = (-df + root) / ddf, h2 = (-df - root) / ddf;
-    const double h = from_lo ? (h1 > 0 && (h2 <= 0 || h1 < h2) ? h1 : h2)
-                             : (h1 < 0 && (h2 >= 0 || h1 > h2) ? h1 : h2);
-    x = end + h;
-  } else {
-    x = end - f / df;
+inline EndPoint Evaluate(const double* p, double x) {
+  const double ax = std::abs(x);
+  double v = p[N], d = 0.0, dd = 0.0, scale = std::abs(p[N]);
+  for (int i = N - 1; i >= 0; --i) {
+    dd = dd * x + d;
+    d = d * x + v;
+    v = v * x + p[i];
+    scale = scale * ax + std::abs(p[i]);
   }
-  if (!(x > lo && x < hi)) x = lo - f_lo * (hi - lo) / (f_hi - f_lo);
+  return {x, v, d, 2.0 * dd, scale};
+}
+
+// The root of p (degree N) in (lo.x, hi.x), where p is monotone and lo.f, hi.f differ in sign,
+// both ends critical points of p or the bound +-1. The start is the second-order Taylor estimate
+// from the end with the smaller |p| (at a critical point p' = 0, so the root is about
+// sqrt(-2 p / p'') away, where Newton would shoot out), then Halley, a step that leaves the
+// bracket replaced by bisection. Halley's step (cubic convergence; p'' comes in the same Horner
+// pass) takes the start, typically 1% of the interval off, to full precision in two evaluations:
+// two steps in a row tell the convergence constant (e' ~ K e^3, steps ~ errors), the error left
+// after a step a that followed a step b is about a^4 / b^3, and the iteration stops once that is
+// below `tolerance` relative to x, without evaluating p again. eps gives full precision; critical
+// points, which only have to tell the sign of p between roots and find p within rounding of zero at
+// a double root, need far less (kCriticalTolerance).
+template <int N>
+double MonotoneRoot(const double* p, const EndPoint& lo_end, const EndPoint& hi_end,
+                    double tolerance) {
+  double lo = lo_end.x, hi = hi_end.x;
+  const bool lo_negative = lo_end.f < 0.0;
+  const bool from_lo = std::abs(lo_end.f) <= std::abs(hi_end.f);
+  const EndPoint& e = from_lo ? lo_end : hi_end;
+  // f + df h + ddf h^2 / 2 = 0, the root h nearest the end on the side of the interval:
+  // h = -2 f / (df + sigma sqrt(disc)), sigma = -sign f from lo (+ from hi). Towards the root p
+  // falls in magnitude, so where df != 0 it has the sign sigma, the cancellation-free choice; at a
+  // critical end (df = 0) sigma alone picks the side.
+  const double disc = e.df * e.df - 2.0 * e.f * e.ddf;
+  double x;
+  if (disc >= 0.0) {
+    const double sigma_f = from_lo ? -e.f : e.f;
+    x = e.x - 2.0 * e.f / (e.df + std::copysign(std::sqrt(disc), sigma_f));
+  } else {
+    x = e.x - e.f / e.df;
+  }
+  if (!(x > lo && x < hi)) x = lo - lo_end.f * (hi - lo) / (hi_end.f - lo_end.f);
   if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-  bool last_step_small = false;
+  double last = 0.0;  // The last Halley step's length, 0 after a bisection.
   for (int it = 0; it < kMaxRefineIterations; ++it) {
-    HornerWithDerivative(p, N, x, &f, &df);
+    double f, df, ddf;
+    HornerWithTwoDerivatives<N>(p, x, &f, &df, &ddf);
     if (f == 0.0) return x;
     if ((f < 0.0) == lo_negative) {
       lo = x;
     } else {
       hi = x;
     }
-    const double step = f / df;
+    const double step = 2.0 * f * df / (2.0 * df * df - f * ddf);
     double xn = x - step;
+    const double a = std::abs(step);
     // A step at rounding level may land on a bracket end that x itself just became.
-    if (std::abs(step) <= 4.0 * kEps * std::abs(x)) return xn;
-    const bool inside = xn > lo && xn < hi;
-    if (!inside) xn = 0.5 * (lo + hi);
-    if (inside && last_step_small) return xn;
-    last_step_small = inside && std::abs(xn - x) <= converged * std::abs(xn);
-    if (xn == x || !(xn > lo && xn < hi)) return xn;  // The bracket is down to adjacent doubles.
+    if (a <= 4.0 * kEps * std::abs(x)) return xn;
+    if (!(xn > lo && xn < hi)) {
+      xn = 0.5 * (lo + hi);
+      if (!(xn > lo && xn < hi)) return xn;  // The bracket is down to adjacent doubles.
+      last = 0.0;
+    } else {
+      if (a * a * a * a <= tolerance * std::abs(xn) * last * last * last) return xn;
+      last = a;
+    }
     x = xn;
   }
   return x;
 }
+
+// Critical points are solved to about 2^-32 (relative): enough to tell the sign of p between
+// roots, and to find p within rounding of zero at a double root (p ~ p'' h^2 / 2 there).
+constexpr double kCriticalTolerance = 0x1p-32;
 
 // Distinct real roots of p (degree N >= 5, p[N] != 0, all roots inside (-1, 1)), ascending, by
 // its critical points: the real roots of p' (the same way, down to the closed-form quartic) cut
 // (-1, 1) into intervals on which p is monotone, so an interval whose ends differ in sign holds
 // exactly one root; one without a sign change holds none. A critical point where p is within
 // rounding of zero is a multiple root. No chain and no counts: one closed-form quartic and a
-// Newton solve per sign change. `converged` as in MonotoneRoot.
+// Halley solve per sign change. `tolerance` as in MonotoneRoot.
 template <int N>
-int CriticalPointRoots(const double* p, double* roots, double converged = 0x1p-26) {
+int CriticalPointRoots(const double* p, double* roots, double tolerance = kEps) {
   double dp[N];
   for (int i = 0; i < N; ++i) dp[i] = (i + 1) * p[i + 1];
   double critical[N];
@@ -890,22 +916,21 @@ int CriticalPointRoots(const double* p, double* roots, double converged = 0x1p-2
   if constexpr (N == 5) {
     m = SolveQuartic(dp, critical);
   } else {
-    m = CriticalPointRoots<N - 1>(dp, critical, kLooseConvergence);
+    m = CriticalPointRoots<N - 1>(dp, critical, kCriticalTolerance);
   }
   int found = 0;
-  double x_prev = -1.0, f_prev = Horner(p, N, x_prev);
+  EndPoint previous = Evaluate<N>(p, -1.0);
   for (int i = 0; i <= m; ++i) {
     const double x = i < m ? critical[i] : 1.0;
-    if (!(x > x_prev) || x > 1.0) continue;  // Outside the root bound, or a repeat.
-    double f = Horner(p, N, x);
-    if (i < m && WithinRounding(p, N, x, kDoubleRootUlps)) {
+    if (!(x > previous.x) || x > 1.0) continue;  // Outside the root bound, or a repeat.
+    EndPoint here = Evaluate<N>(p, x);
+    if (i < m && std::abs(here.f) <= kDoubleRootUlps * kEps * here.scale) {
       roots[found++] = x;
-      f = 0.0;  // Neither neighbouring interval counts it again.
-    } else if ((f_prev < 0.0 && f > 0.0) || (f_prev > 0.0 && f < 0.0)) {
-      roots[found++] = MonotoneRoot<N>(p, x_prev, x, f_prev, f, converged);
+      here.f = 0.0;  // Neither neighbouring interval counts it again.
+    } else if ((previous.f < 0.0 && here.f > 0.0) || (previous.f > 0.0 && here.f < 0.0)) {
+      roots[found++] = MonotoneRoot<N>(p, previous, here, tolerance);
     }
-    x_prev = x;
-    f_prev = f;
+    previous = here;
   }
   return found;
 }

@@ -22,8 +22,9 @@ int SolveSturm(const double* c, int degree, double* roots);
 
 // The same contract for degree up to 6 by the critical points instead of a Sturm chain: the real
 // roots of p' (recursively, down to the closed-form quartic) cut the line into intervals where p
-// is monotone; one Laguerre/Newton solve per interval whose ends differ in sign. A critical point
-// where p is within rounding of zero is a (double) root. Several times cheaper than Sturm when
+// is monotone; one Halley solve per interval whose ends differ in sign (p, p', p'' in one Horner
+// pass, stopped on an estimate of the error left). A critical point where p is within rounding of
+// zero is a (double) root. Several times cheaper than Sturm when
 // the real roots are few and separated (the solvers' eliminants); Sturm remains the reference
 // for clusters, where a near-double pair may come back as one root.
 constexpr int kMaxCriticalPointDegree = 6;

@@ -3,6 +3,7 @@
 // Quadratic, cubic and quartic: Gaussian coefficients, the input a minimal solver produces (a mix
 // of real and complex roots). The *RealRoots variants: all roots real, the most work per call.
 // Sturm6 / Sturm8: degree 6 and 8 with all roots real (uniform in [-4, 4], 0.5 apart).
+// ByCriticalPoints6: the sextic solver of the gravity solvers, on both kinds of input.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -108,6 +109,17 @@ void BM_SolveSturm8(benchmark::State& state) {
   Run<8>(state, c, [](const double* p, double* r) { return SolveSturm(p, 8, r); });
 }
 
+// The eliminants of H2lambda-f(G) and H3lambda12f12(G) are sextics solved by their critical points.
+void BM_SolveByCriticalPoints6(benchmark::State& state) {
+  static const std::vector<double> c = GaussianCoefficients(6, 8);
+  Run<6>(state, c, [](const double* p, double* r) { return SolveByCriticalPoints(p, 6, r); });
+}
+
+void BM_SolveByCriticalPoints6RealRoots(benchmark::State& state) {
+  static const std::vector<double> c = RealRootCoefficients(6, 6);
+  Run<6>(state, c, [](const double* p, double* r) { return SolveByCriticalPoints(p, 6, r); });
+}
+
 BENCHMARK(BM_SolveQuadratic);
 BENCHMARK(BM_SolveCubic);
 BENCHMARK(BM_SolveCubicRealRoots);
@@ -116,6 +128,8 @@ BENCHMARK(BM_SolveQuarticRealRoots);
 BENCHMARK(BM_SolveSturm4);
 BENCHMARK(BM_SolveSturm6);
 BENCHMARK(BM_SolveSturm8);
+BENCHMARK(BM_SolveByCriticalPoints6);
+BENCHMARK(BM_SolveByCriticalPoints6RealRoots);
 
 }  // namespace
 }  // namespace plumb::poly
@@ -129,5 +143,7 @@ int main(int argc, char** argv) {
                                        {"BM_SolveQuarticRealRoots", 150, "4 real roots"},
                                        {"BM_SolveSturm4", 0, "Gaussian coefficients, degree 4"},
                                        {"BM_SolveSturm6", 1000, "6 real roots"},
-                                       {"BM_SolveSturm8", 0, "8 real roots"}});
+                                       {"BM_SolveSturm8", 0, "8 real roots"},
+                                       {"BM_SolveByCriticalPoints6", 400, "Gaussian coefficients"},
+                                       {"BM_SolveByCriticalPoints6RealRoots", 0, "6 real roots"}});
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <random>
 #include <vector>
@@ -68,6 +69,33 @@ TEST_P(CriticalPointsTest, RootAtZeroAndInvalidInput) {
   c[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(Solve(c, found), 0);
   EXPECT_EQ(SolveByCriticalPoints(c.data(), 7, found), 0);  // Beyond the supported degree.
+}
+
+// The iteration stops on an estimate of the error left (no last evaluation): the roots must still
+// come back to full precision. Exact coefficients (small dyadic roots), so the true roots are the
+// ones given, well conditioned; a few ulps allowed.
+TEST(CriticalPointsPrecisionTest, WellConditionedRootsToFullPrecision) {
+  const std::vector<std::vector<double>> cases = {
+      {-3.0, -1.5, -0.25, 0.5, 2.0, 3.5}, {-2.0, -1.0, 0.75, 1.25, 5.0}, {-6.0, 0.125, 1.0, 4.0}};
+  std::mt19937_64 rng(500);
+  for (const std::vector<double>& roots : cases) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const double scale = std::ldexp(1.0, static_cast<int>(rng() % 21) - 10);  // Exact.
+      std::vector<double> scaled = roots;
+      for (double& r : scaled) r *= scale;
+      // Complex pairs fill the degree up to 6 (a quintic or sextic in every case).
+      std::vector<std::complex<double>> pairs;
+      if (scaled.size() <= 4) pairs.push_back({0.5 * scale, 2.0 * scale});
+      const std::vector<double> c = Expand(scaled, pairs, 1.0);
+      double found[kMaxCriticalPointDegree];
+      const int n = Solve(c, found);
+      ASSERT_EQ(n, static_cast<int>(scaled.size()));
+      for (int i = 0; i < n; ++i) {
+        EXPECT_LE(std::abs(found[i] - scaled[i]), 8.0 * 0x1p-52 * std::abs(scaled[i]))
+            << "root " << scaled[i] << " found " << found[i];
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, CriticalPointsTest, ::testing::Values(2, 3, 4, 5, 6));

@@ -28,8 +28,6 @@ using plumb::testing::RandomLead;
 using plumb::testing::RootsMatch;
 using plumb::testing::SeparatedRoots;
 using plumb::testing::Tolerance;
-constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The distinct expected roots, each matched by exactly one returned root (sorted, no extras).
 constexpr double kEps = std::numeric_limits<double>::epsilon();
