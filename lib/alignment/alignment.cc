@@ -43,8 +43,8 @@ std::string CheckInput(const std::vector<AlignmentImage>& images,
 std::string AlignOptions::Check() const {
   ViewGraphOptions graph{min_inliers, inlier_ratio};
   if (std::string error = graph.Check(); !error.empty()) return error;
-  BundleOptions bundle{camera,         loss_scale_px, outlier_threshold_px,
-                       max_iterations, threads,       max_observations_per_pair};
+  BundleOptions bundle{camera,  loss_scale_px, outlier_threshold_px,     max_iterations,
+                       threads, reproducible,  max_observations_per_pair};
   return bundle.Check();
 }
 
@@ -61,9 +61,13 @@ Alignment AlignCameras(const std::vector<AlignmentImage>& images,
   out.unregistered = graph.unregistered;
   InitializeOptions initialize;
   initialize.camera = options.camera;
-  const BundleOptions bundle{
-      options.camera,         options.loss_scale_px, options.outlier_threshold_px,
-      options.max_iterations, options.threads,       options.max_observations_per_pair};
+  const BundleOptions bundle{options.camera,
+                             options.loss_scale_px,
+                             options.outlier_threshold_px,
+                             options.max_iterations,
+                             options.threads,
+                             options.reproducible,
+                             options.max_observations_per_pair};
   for (const ViewComponent& component : graph.components) {
     ComponentCameras cameras = InitializeCameras(images, pairs, component, initialize);
     AlignedPanorama panorama;

@@ -64,7 +64,8 @@ struct AlignOptions {
   double loss_scale_px = 2.0;         // Robust loss scale (Cauchy) [px].
   double outlier_threshold_px = 4.0;  // Re-rejection after the first solve [px].
   int max_iterations = 100;           // Per solve.
-  int threads = 0;                    // Ceres threads; 0 = all cores.
+  int threads = 0;                    // Ceres threads when not reproducible; 0 = all cores.
+  bool reproducible = true;           // BundleOptions::reproducible.
   // Correspondences per pair in the adjustment, spread over image a [count]; 0 = all.
   int max_observations_per_pair = 150;
 

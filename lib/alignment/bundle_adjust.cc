@@ -208,9 +208,11 @@ ceres::Solver::Summary Solve(const std::vector<AlignmentImage>& images,
   ceres::Solver::Options solver;
   ChooseLinearSolver(&solver);
   solver.max_num_iterations = options.max_iterations;
-  solver.num_threads = options.threads > 0
-                           ? options.threads
-                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // More threads than cores make Ceres log a warning on stderr, which --quiet must not show.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  solver.num_threads = options.reproducible  ? 1
+                       : options.threads > 0 ? std::min(options.threads, cores)
+                                             : cores;
   solver.function_tolerance = 1e-8;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;

@@ -23,7 +23,14 @@ struct BundleOptions {
   double loss_scale_px = 2.0;         // Cauchy scale [px].
   double outlier_threshold_px = 4.0;  // Re-rejection after the first solve [px].
   int max_iterations = 100;           // Per solve.
-  int threads = 0;                    // Ceres threads; 0 = all cores.
+  int threads = 0;                    // Ceres threads when not reproducible; 0 = all cores.
+  // One Ceres thread, so that the result is the same to the last bit for any thread count and
+  // run: Ceres's threads sum the cost and gradient over residual blocks claimed as each thread
+  // becomes free, so the summation order, hence the cost's last bits, change from run to run:
+  // the report's termination message shows it with 2 and 4 threads (tests/app/determinism_test.cc)
+  // and a stop one iteration earlier or later would move the cameras. The price is the
+  // adjustment's parallelism: 11 s of a 189 s stitch of 300 images on 2 cores (load.sh).
+  bool reproducible = true;
   // Correspondences used per pair, spread over an 8 x 8 grid of image a [count]; 0 = all.
   int max_observations_per_pair = 150;
 

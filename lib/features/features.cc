@@ -57,17 +57,17 @@ std::string ToGrayFloat(const cv::Mat& image, cv::Mat* gray) {
   return "";
 }
 
-// Rows of `descriptors` to unit L2 norm, through RootSIFT or plain L2 normalisation.
+// Rows of `descriptors` (CV_32F) to unit L2 norm, through RootSIFT or plain L2 normalisation.
 void NormaliseDescriptors(bool root_sift, cv::Mat* descriptors) {
   for (int r = 0; r < descriptors->rows; ++r) {
     float* d = descriptors->ptr<float>(r);
     if (root_sift) {
       // SIFT histograms are non-negative, so the L1 norm is the plain sum.
       double sum = 0.0;
-      for (int k = 0; k < kDescriptorSize; ++k) sum += std::max(d[k], 0.0f);
+      for (int k = 0; k < kDescriptorSize; ++k) sum += d[k];
       if (sum <= 0.0) continue;
       const float inv = static_cast<float>(1.0 / sum);
-      for (int k = 0; k < kDescriptorSize; ++k) d[k] = std::sqrt(std::max(d[k], 0.0f) * inv);
+      for (int k = 0; k < kDescriptorSize; ++k) d[k] = std::sqrt(d[k] * inv);
     } else {
       double sq = 0.0;
       for (int k = 0; k < kDescriptorSize; ++k) sq += static_cast<double>(d[k]) * d[k];
@@ -122,7 +122,7 @@ ImageFeatures ExtractImageUnchecked(const cv::Mat& image, const ExtractOptions& 
 
   cv::Ptr<cv::SIFT> sift =
       cv::SIFT::create(options.max_keypoints, options.octave_layers, options.contrast_threshold,
-                       options.edge_threshold, options.sigma);
+                       options.edge_threshold, options.sigma, CV_8U);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   sift->detectAndCompute(gray8, cv::noArray(), keypoints, descriptors);
@@ -143,7 +143,8 @@ ImageFeatures ExtractImageUnchecked(const cv::Mat& image, const ExtractOptions& 
   out.scales_px.resize(n);
   out.orientations_rad.resize(n);
   out.responses.resize(n);
-  out.descriptors.create(n, kDescriptorSize, CV_32F);
+  out.descriptors.create(n, kDescriptorSize, CV_8U);
+  out.root_sift = options.root_sift;
   for (int k = 0; k < n; ++k) {
     const cv::KeyPoint& kp = keypoints[order[k]];
     const double x = kp.pt.x - kSiftUpscaleBias, y = kp.pt.y - kSiftUpscaleBias;
@@ -156,7 +157,6 @@ ImageFeatures ExtractImageUnchecked(const cv::Mat& image, const ExtractOptions& 
     out.responses[k] = kp.response;
     descriptors.row(order[k]).copyTo(out.descriptors.row(k));
   }
-  NormaliseDescriptors(options.root_sift, &out.descriptors);
   return out;
 }
 
@@ -185,6 +185,14 @@ ImageFeatures ExtractImage(const cv::Mat& image, const ExtractOptions& options) 
     out.error = std::string("feature extraction failed: ") + e.what();
     return out;
   }
+}
+
+cv::Mat UnitDescriptors(const ImageFeatures& features, int max_rows) {
+  const int rows = std::clamp(max_rows, 0, features.descriptors.rows);
+  cv::Mat unit;
+  features.descriptors.rowRange(0, rows).convertTo(unit, CV_32F);
+  NormaliseDescriptors(features.root_sift, &unit);
+  return unit;
 }
 
 std::vector<ImageFeatures> Extract(const std::vector<cv::Mat>& images,

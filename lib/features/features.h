@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -15,8 +16,8 @@ struct ExtractOptions {
   // Longer side of the working image, in pixels. Larger images are downscaled to it (INTER_AREA)
   // before detection; 0 detects at full resolution.
   int max_dimension = 2000;
-  // RootSIFT (L1-normalise, then sqrt) so that L2 distance is the Hellinger distance; otherwise
-  // the SIFT descriptors, L2-normalised. Either way rows have unit L2 norm.
+  // UnitDescriptors applies RootSIFT (L1-normalise, then sqrt) so that L2 distance is the
+  // Hellinger distance; otherwise it L2-normalises the SIFT descriptors.
   bool root_sift = true;
   // Floating-point input holds linear light: apply the sRGB transfer curve before quantising to
   // the 8 bits OpenCV's SIFT needs, so that shadows keep their texture.
@@ -51,8 +52,11 @@ struct ImageFeatures {
   std::vector<float> orientations_rad;
   // DoG response (contrast); larger is stronger.
   std::vector<float> responses;
-  // One CV_32F row of 128 per keypoint, unit L2 norm (RootSIFT unless disabled).
+  // One CV_8U row of 128 per keypoint: OpenCV's SIFT descriptor, which is integral in [0, 255]
+  // (its float form holds the same integers), at a quarter of the float size: 300 images of 8000
+  // keypoints take 300 MB. UnitDescriptors gives the rows matching compares.
   cv::Mat descriptors;
+  bool root_sift = true;  // ExtractOptions::root_sift: how UnitDescriptors normalises.
 
   // Empty on success; otherwise why the image gave no features (bad data, not a crash).
   std::string error;
@@ -63,6 +67,12 @@ struct ImageFeatures {
 // Features of one image. Accepts 1, 3 (RGB) or 4 (RGBA) channels of CV_8U, CV_16U, CV_32F or
 // CV_64F; floating point is taken to lie in [0, 1]. Requires options.Check() to be empty.
 ImageFeatures ExtractImage(const cv::Mat& image, const ExtractOptions& options);
+
+// The first max_rows (strongest) descriptors of `features` (all when it has fewer), as CV_32F rows
+// of unit L2 norm: RootSIFT or L2-normalised SIFT as features.root_sift says; an all-zero row
+// stays zero. The same values for the same row whatever max_rows is.
+cv::Mat UnitDescriptors(const ImageFeatures& features,
+                        int max_rows = std::numeric_limits<int>::max());
 
 // Features of each image, in input order, with options.threads workers across images. Each
 // image's result is the same as ExtractImage's, whatever the thread count.

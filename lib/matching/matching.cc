@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <opencv2/flann.hpp>
 #include <set>
@@ -313,6 +314,79 @@ void FlannNearest(const cv::Mat& data, const cv::Mat& queries, const std::vector
   }
 }
 
+// Runs job(k) for every k in [0, n) on `threads` workers (0 = all cores), each claiming the next
+// k in turn, so that uneven jobs balance.
+void ParallelFor(int n, int threads, const std::function<void(int)>& job) {
+  int workers = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  workers = std::clamp(workers, 1, std::max(n, 1));
+  std::atomic<int> next{0};
+  auto work = [&]() {
+    for (int k = next++; k < n; k = next++) job(k);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// Coarse matches of every pair i < j of the images' strongest descriptors: score[i * n + j].
+std::vector<int> CoarseScores(const std::vector<features::ImageFeatures>& features,
+                              const PairSelectionOptions& options, const MatchOptions& match) {
+  const int n = static_cast<int>(features.size());
+  std::vector<cv::Mat> coarse(n);
+  ParallelFor(n, options.threads, [&](int i) {
+    coarse[i] = features::UnitDescriptors(features[i], options.coarse_keypoints);
+  });
+  MatchOptions exact = match;
+  exact.method = MatchOptions::Method::kBruteForce;  // A few hundred rows: a kd-tree costs more.
+  std::vector<int> score(static_cast<size_t>(n) * n, 0);
+  std::atomic<int> done{0};
+  if (options.progress) options.progress("pair selection", 0, n);
+  ParallelFor(n, options.threads, [&](int i) {
+    for (int j = i + 1; j < n; ++j) {
+      score[static_cast<size_t>(i) * n + j] =
+          static_cast<int>(MatchDescriptors(coarse[i], coarse[j], exact).size());
+    }
+    if (options.progress) options.progress("pair selection", ++done, n);
+  });
+  return score;
+}
+
+// kCoarse's choice among the scored pairs (PairSelectionOptions::Mode::kCoarse).
+std::vector<std::pair<int, int>> CoarsePairs(int n, const std::vector<int>& score,
+                                             const PairSelectionOptions& options) {
+  struct Candidate {
+    int score, i, j;
+  };
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const int s = score[static_cast<size_t>(i) * n + j];
+      if (s >= options.coarse_min_matches) candidates.push_back({s, i, j});
+    }
+  }
+  // Strongest first, ties in index order: the choice depends on the scores alone.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.score != b.score) return a.score > b.score;
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  });
+  std::vector<std::vector<int>> neighbours(n);
+  std::vector<char> linked(static_cast<size_t>(n) * n, 0);
+  std::vector<std::pair<int, int>> pairs;
+  for (const Candidate& c : candidates) {
+    const int degree = static_cast<int>(std::min(neighbours[c.i].size(), neighbours[c.j].size()));
+    bool triangle = false;
+    for (int k : neighbours[c.i]) triangle = triangle || linked[static_cast<size_t>(k) * n + c.j];
+    if (degree >= options.coarse_min_degree && triangle) continue;
+    neighbours[c.i].push_back(c.j);
+    neighbours[c.j].push_back(c.i);
+    linked[static_cast<size_t>(c.i) * n + c.j] = linked[static_cast<size_t>(c.j) * n + c.i] = 1;
+    pairs.push_back({c.i, c.j});
+  }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
 }  // namespace
 
 std::string MatchOptions::Check() const {
@@ -327,6 +401,11 @@ std::string MatchOptions::Check() const {
 
 std::string PairSelectionOptions::Check() const {
   if (window < 1) return "window must be at least 1";
+  if (coarse_keypoints < 2) return "coarse_keypoints must be at least 2";
+  if (coarse_min_matches < 1) return "coarse_min_matches must be at least 1";
+  if (coarse_min_degree < 0) return "coarse_min_degree must be non-negative";
+  if (coarse_min_images < 0) return "coarse_min_images must be non-negative";
+  if (threads < 0) return "threads must be 0 (all cores) or positive";
   return "";
 }
 
@@ -377,7 +456,8 @@ std::vector<Match> MatchDescriptors(const cv::Mat& a_in, const cv::Mat& b_in,
 
 std::vector<Match> MatchFeatures(const features::ImageFeatures& a, const features::ImageFeatures& b,
                                  const MatchOptions& options) {
-  return MatchDescriptors(a.descriptors, b.descriptors, options);
+  // Converted per pair: holding every image's float rows would take four times the memory.
+  return MatchDescriptors(features::UnitDescriptors(a), features::UnitDescriptors(b), options);
 }
 
 std::vector<std::pair<int, int>> SelectPairs(int n, const PairSelectionOptions& options) {
@@ -387,12 +467,22 @@ std::vector<std::pair<int, int>> SelectPairs(int n, const PairSelectionOptions& 
       const bool forward = j - i <= options.window;
       // With wrap, j is also i's successor when going round past the last image.
       const bool wrapped = options.wrap && (i + n - j) <= options.window;
-      if (options.mode == PairSelectionOptions::Mode::kAll || forward || wrapped) {
+      if (options.mode != PairSelectionOptions::Mode::kSequential || forward || wrapped) {
         pairs.insert({i, j});
       }
     }
   }
   return {pairs.begin(), pairs.end()};
+}
+
+std::vector<std::pair<int, int>> SelectPairs(const std::vector<features::ImageFeatures>& features,
+                                             const PairSelectionOptions& options,
+                                             const MatchOptions& match) {
+  const int n = static_cast<int>(features.size());
+  if (options.mode != PairSelectionOptions::Mode::kCoarse || n < options.coarse_min_images) {
+    return SelectPairs(n, options);
+  }
+  return CoarsePairs(n, CoarseScores(features, options, match), options);
 }
 
 std::vector<PairMatches> MatchPairs(const std::vector<features::ImageFeatures>& features,
@@ -402,35 +492,24 @@ std::vector<PairMatches> MatchPairs(const std::vector<features::ImageFeatures>& 
   const int n = static_cast<int>(pairs.size());
   std::vector<PairMatches> slots(n);
   std::vector<char> keep(n, 0);
-  int workers =
-      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  workers = std::clamp(workers, 1, std::max(n, 1));
 
   // Workers claim pairs in turn and fill only their own slot: input order for any thread count.
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> done{0};
   if (options.progress) options.progress("matching", 0, n);
-  auto match = [&](int k) {
+  ParallelFor(n, options.threads, [&](int k) {
     const auto [ia, ib] = pairs[k];
-    if (ia < 0 || ib < 0 || ia >= n_images || ib >= n_images || ia == ib) return;
-    slots[k].image_a = ia;
-    slots[k].image_b = ib;
-    try {
-      slots[k].matches = MatchFeatures(features[ia], features[ib], options);
-    } catch (const std::exception&) {
-      return;  // OpenCV failed (allocation): the pair has no usable matches.
+    if (ia >= 0 && ib >= 0 && ia < n_images && ib < n_images && ia != ib) {
+      slots[k].image_a = ia;
+      slots[k].image_b = ib;
+      try {
+        slots[k].matches = MatchFeatures(features[ia], features[ib], options);
+        keep[k] = static_cast<int>(slots[k].matches.size()) >= options.min_matches;
+      } catch (const std::exception&) {
+        // OpenCV failed (allocation): the pair has no usable matches.
+      }
     }
-    keep[k] = static_cast<int>(slots[k].matches.size()) >= options.min_matches;
-  };
-  auto work = [&]() {
-    for (int k = next++; k < n; k = next++) {
-      match(k);
-      if (options.progress) options.progress("matching", ++done, n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+    if (options.progress) options.progress("matching", ++done, n);
+  });
 
   std::vector<PairMatches> out;
   for (int k = 0; k < n; ++k) {

@@ -67,7 +67,7 @@ struct MatchOptions {
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b,
                                     const MatchOptions& options);
 
-// MatchDescriptors on two images' features.
+// MatchDescriptors on two images' features (features::UnitDescriptors of each).
 std::vector<Match> MatchFeatures(const features::ImageFeatures& a, const features::ImageFeatures& b,
                                  const MatchOptions& options);
 
@@ -75,6 +75,17 @@ struct PairSelectionOptions {
   enum class Mode {
     kAll,         // Every pair i < j.
     kSequential,  // i with i+1 .. i+window (an ordered sweep).
+    // The pairs whose strongest keypoints match, for large unordered sets (the job of Hugin's
+    // cpfind --multirow, without its intermediate alignment): the coarse_keypoints strongest
+    // descriptors of every image are matched against every other image's (256 of 4000 take
+    // 1/500 of a full match's time: 4.8 s for the 44,850 pairs of scripts/eval/load.sh's 300
+    // images, whose 2034 selected pairs then take 106 s); pairs with at least coarse_min_matches
+    // are candidates. Strongest first, a candidate is kept when one of its images has fewer than
+    // coarse_min_degree pairs so far, or when no kept pair links both images to a third one
+    // (a triangle would make it redundant). So each image keeps its best few overlaps and rows
+    // of a multi-row set stay linked along their length. Below coarse_min_images images: every
+    // pair. Needs the features overload of SelectPairs.
+    kCoarse,
   };
 
   Mode mode = Mode::kAll;
@@ -82,13 +93,33 @@ struct PairSelectionOptions {
   int window = 2;
   // kSequential: successors wrap past the last image to the first (a closed 360-degree sweep).
   bool wrap = false;
+  // kCoarse: descriptors per image in the coarse matching, the strongest [count].
+  int coarse_keypoints = 256;
+  // kCoarse: coarse matches for a pair to be a candidate [count]; pairs of unrelated images have
+  // a few chance matches.
+  int coarse_min_matches = 8;
+  // kCoarse: pairs each image keeps regardless of triangles, its strongest candidates [count].
+  int coarse_min_degree = 6;
+  // kCoarse: sets with fewer images match every pair [count].
+  int coarse_min_images = 40;
+  // kCoarse: workers for the coarse matching; 0 = all cores. The output does not depend on it.
+  int threads = 0;
+  Progress progress;  // kCoarse reports stage "pair selection" per image.
 
   // Empty when valid, else what is wrong.
   std::string Check() const;
 };
 
-// Image pairs (i, j) with i < j, sorted, without duplicates, for n images.
+// Image pairs (i, j) with i < j, sorted, without duplicates, for n images. kCoarse, which needs
+// the features, gives every pair here.
 std::vector<std::pair<int, int>> SelectPairs(int n, const PairSelectionOptions& options);
+
+// The same for the images of `features`, kCoarse included: its coarse matching is exact and
+// takes the ratio test and simd of `match` (not its method, threads, progress or min_matches).
+// Requires options.Check() and match.Check() empty.
+std::vector<std::pair<int, int>> SelectPairs(const std::vector<features::ImageFeatures>& features,
+                                             const PairSelectionOptions& options,
+                                             const MatchOptions& match);
 
 // Matches of each pair (first = image_a) with at least options.min_matches matches, in the order
 // of `pairs`, with options.threads workers across pairs. Pairs naming a missing image are skipped.

@@ -173,8 +173,11 @@ RunAlignResult RunAlign(const std::vector<std::filesystem::path>& images,
   matching::MatchOptions match = options.matching;
   match.threads = options.threads;
   match.progress = options.progress;
-  const std::vector<matching::PairMatches> matches =
-      matching::MatchPairs(loaded.features, matching::SelectPairs(n, options.pairs), match);
+  matching::PairSelectionOptions pairs = options.pairs;
+  pairs.threads = options.threads;
+  pairs.progress = options.progress;
+  const std::vector<matching::PairMatches> matches = matching::MatchPairs(
+      loaded.features, matching::SelectPairs(loaded.features, pairs, match), match);
   result.timings.match = SecondsSince(t);
 
   // Pairs are independent: workers claim them in order and write their own slot.

@@ -40,7 +40,13 @@ struct RunAlignOptions {
   double inferred_gravity_sigma_deg = 1.0;
   features::ExtractOptions features;
   matching::MatchOptions matching;
-  matching::PairSelectionOptions pairs;
+  // Candidate pairs by a coarse match for large folders (below pairs.coarse_min_images images:
+  // every pair).
+  matching::PairSelectionOptions pairs = [] {
+    matching::PairSelectionOptions coarse;
+    coarse.mode = matching::PairSelectionOptions::Mode::kCoarse;
+    return coarse;
+  }();
   robust::PairOptions pair;
   alignment::AlignOptions align;
   int threads = 0;      // Workers for every stage; 0 = all cores.

@@ -84,7 +84,7 @@ void MatchPair(benchmark::State& state, const MatchOptions& options) {
     state.SkipWithError("too few keypoints");
     return;
   }
-  const cv::Mat a = f[0].descriptors.rowRange(0, n), b = f[1].descriptors.rowRange(0, n);
+  const cv::Mat a = features::UnitDescriptors(f[0], n), b = features::UnitDescriptors(f[1], n);
   size_t matches = 0;
   for (auto _ : state) {
     matches = matching::MatchDescriptors(a, b, options).size();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -74,7 +75,10 @@ TEST(Extract, BudgetGeometryAndRootSift) {
   EXPECT_EQ(f.size(), 1500);
   ASSERT_EQ(f.descriptors.rows, f.size());
   ASSERT_EQ(f.descriptors.cols, 128);
-  ASSERT_EQ(f.descriptors.type(), CV_32F);
+  ASSERT_EQ(f.descriptors.type(), CV_8U);
+  const cv::Mat unit = UnitDescriptors(f);
+  ASSERT_EQ(unit.rows, f.size());
+  ASSERT_EQ(unit.type(), CV_32F);
   ASSERT_EQ(static_cast<int>(f.scales_px.size()), f.size());
   ASSERT_EQ(static_cast<int>(f.orientations_rad.size()), f.size());
   ASSERT_EQ(static_cast<int>(f.responses.size()), f.size());
@@ -90,12 +94,23 @@ TEST(Extract, BudgetGeometryAndRootSift) {
     if (k > 0) {
       EXPECT_LE(f.responses[k], f.responses[k - 1]);  // Strongest first.
     }
-    const cv::Mat d = f.descriptors.row(k);
+    const cv::Mat d = unit.row(k);
     double min_value = 0.0;
     cv::minMaxLoc(d, &min_value);
     EXPECT_GE(min_value, 0.0) << k;
     EXPECT_NEAR(cv::norm(d, cv::NORM_L2), 1.0, 1e-5) << k;
+    // RootSIFT: the squares are the L1-normalised histogram.
+    const cv::Mat h = f.descriptors.row(k);
+    const double l1 = cv::norm(h, cv::NORM_L1);
+    for (int c = 0; c < 128; c += 37) {
+      EXPECT_NEAR(d.at<float>(c) * d.at<float>(c), h.at<uchar>(c) / l1, 1e-6) << k;
+    }
   }
+  // A prefix of the strongest rows has the same values as the whole.
+  const cv::Mat strongest = UnitDescriptors(f, 100);
+  ASSERT_EQ(strongest.rows, 100);
+  EXPECT_EQ(cv::norm(strongest, unit.rowRange(0, 100), cv::NORM_INF), 0.0);
+  EXPECT_EQ(UnitDescriptors(f, 5000).rows, f.size());
   // The budget keeps the strongest: a smaller budget gives a prefix of a larger one.
   options.max_keypoints = 500;
   const ImageFeatures small = ExtractImage(image, options);
@@ -113,9 +128,42 @@ TEST(Extract, PlainSiftIsUnitNormToo) {
   options.max_keypoints = 300;
   const ImageFeatures f = ExtractImage(image, options);
   ASSERT_EQ(f.size(), 300);
+  EXPECT_FALSE(f.root_sift);
+  const cv::Mat unit = UnitDescriptors(f);
   for (int k = 0; k < f.size(); ++k) {
-    EXPECT_NEAR(cv::norm(f.descriptors.row(k), cv::NORM_L2), 1.0, 1e-5);
+    EXPECT_NEAR(cv::norm(unit.row(k), cv::NORM_L2), 1.0, 1e-5);
+    // Plain SIFT: the histogram scaled.
+    const cv::Mat h = f.descriptors.row(k);
+    const double l2 = cv::norm(h, cv::NORM_L2);
+    EXPECT_NEAR(unit.at<float>(k, 5), h.at<uchar>(5) / l2, 1e-6);
   }
+}
+
+// The descriptors are kept as 8 bits because OpenCV's float SIFT descriptors are the same
+// integers: nothing is lost, and matching is unchanged.
+TEST(Extract, EightBitDescriptorsEqualOpenCvsFloatOnes) {
+  const cv::Mat image = testing::LoadPixels(kSequences + "vlfeat_roofs/roofs1.jpg");
+  ASSERT_FALSE(image.empty());
+  cv::Mat gray, gray8;
+  cv::cvtColor(image, gray, cv::COLOR_RGB2GRAY);
+  cv::normalize(gray, gray8, 0, 255, cv::NORM_MINMAX, CV_8U);
+  const ExtractOptions o;
+  auto sift = [&](int type) {
+    return cv::SIFT::create(500, o.octave_layers, o.contrast_threshold, o.edge_threshold, o.sigma,
+                            type);
+  };
+  std::vector<cv::KeyPoint> keypoints;
+  sift(CV_8U)->detect(gray8, keypoints);
+  ASSERT_GE(keypoints.size(), 500u);
+  cv::Mat as_8u, as_float;
+  sift(CV_8U)->compute(gray8, keypoints, as_8u);
+  sift(CV_32F)->compute(gray8, keypoints, as_float);
+  ASSERT_EQ(as_8u.type(), CV_8U);
+  ASSERT_EQ(as_float.type(), CV_32F);
+  ASSERT_EQ(as_8u.rows, as_float.rows);
+  cv::Mat widened;
+  as_8u.convertTo(widened, CV_32F);
+  EXPECT_EQ(cv::norm(widened, as_float, cv::NORM_INF), 0.0);
 }
 
 // Pixel-centre convention: full-resolution x = (working x + 0.5) * 2 - 0.5 for a 2x downscale.

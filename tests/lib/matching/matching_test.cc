@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <numeric>
@@ -14,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "lib/camera/camera.h"
+#include "lib/synth/synth.h"
 #include "tests/support/images.h"
 
 namespace plumb::matching {
@@ -393,11 +396,131 @@ TEST(SelectPairs, AllSequentialAndWrap) {
   EXPECT_EQ(SelectPairs(6, options).size(), 15u);
 }
 
+// A multi-row set rendered in memory: kRows rows of kPerRow 320x240 views at 60 degrees, rows 35
+// degrees apart in pitch (about a quarter of each view overlaps the next row), yaw 22.5 degrees
+// apart (two neighbours overlap on each side), with their features and true cameras.
+struct RowSet {
+  static constexpr int kRows = 3, kPerRow = 16;
+  std::vector<camera::Camera> cameras;
+  std::vector<ImageFeatures> features;
+  int Row(int image) const { return image / kPerRow; }
+};
+
+const RowSet& MultiRowSet() {
+  static const RowSet set = [] {
+    RowSet s;
+    const cv::Mat equirect = testing::LoadPixels("../shared/data/equirect/lowres/machu-picchu.jpg");
+    const synth::EquirectPyramid pyramid = synth::BuildEquirectPyramid(equirect);
+    std::vector<cv::Mat> views;
+    for (int r = 0; r < RowSet::kRows; ++r) {
+      for (int k = 0; k < RowSet::kPerRow; ++k) {
+        const double yaw = (k * 22.5 + r * 7.0) * M_PI / 180, pitch = (r - 1) * 35.0 * M_PI / 180;
+        const Mat3 R =
+            (Eigen::AngleAxisd(yaw, Vec3::UnitY()) * Eigen::AngleAxisd(pitch, Vec3::UnitX()))
+                .toRotationMatrix();
+        s.cameras.push_back(synth::MakeViewCamera(320, 240, 60.0, 0.0, R));
+        views.push_back(synth::RenderView(pyramid, s.cameras.back(), synth::RenderOptions()));
+      }
+    }
+    features::ExtractOptions extract;
+    extract.max_keypoints = 1000;
+    s.features = features::Extract(views, extract);
+    return s;
+  }();
+  return set;
+}
+
+// Fraction of a 16-pixel grid of image a whose ray lands inside image b.
+double TrueOverlap(const camera::Camera& a, const camera::Camera& b) {
+  int inside = 0, total = 0;
+  for (int y = 8; y < a.height; y += 16) {
+    for (int x = 8; x < a.width; x += 16) {
+      ++total;
+      const Vec3 ray = b.R_world_from_camera.transpose() * a.R_world_from_camera *
+                       camera::RayInCameraFromPixel(a, Vec2(x, y));
+      Vec2 p;
+      inside += camera::PixelFromRayInCamera(b, ray, &p) && p.x() >= 0 && p.y() >= 0 &&
+                p.x() <= b.width - 1 && p.y() <= b.height - 1;
+    }
+  }
+  return static_cast<double>(inside) / total;
+}
+
+// kCoarse keeps a fraction of the pairs, nearly all of them true overlaps, and among them links
+// every image and every two neighbouring rows along their length; the same for any thread count.
+TEST(SelectPairs, CoarseKeepsTheOverlapsOfAMultiRowSet) {
+  const RowSet& set = MultiRowSet();
+  const int n = static_cast<int>(set.features.size());
+  // The views straight up see sky: few keypoints, but some.
+  for (const ImageFeatures& f : set.features) ASSERT_GT(f.size(), 30);
+  PairSelectionOptions options;
+  options.mode = PairSelectionOptions::Mode::kCoarse;
+  options.threads = 1;
+  const std::vector<std::pair<int, int>> pairs = SelectPairs(set.features, options, MatchOptions());
+  options.threads = 2;
+  EXPECT_EQ(SelectPairs(set.features, options, MatchOptions()), pairs);
+
+  const int all = n * (n - 1) / 2;
+  EXPECT_LT(pairs.size(), all / 5u);
+  EXPECT_TRUE(std::is_sorted(pairs.begin(), pairs.end()));
+  int overlapping = 0;
+  std::map<std::pair<int, int>, int> row_links;
+  std::vector<int> component(n);
+  std::iota(component.begin(), component.end(), 0);
+  std::function<int(int)> find = [&](int i) {
+    return component[i] == i ? i : component[i] = find(component[i]);
+  };
+  for (const auto& [i, j] : pairs) {
+    ASSERT_LT(i, j);
+    const double overlap = std::max(TrueOverlap(set.cameras[i], set.cameras[j]),
+                                    TrueOverlap(set.cameras[j], set.cameras[i]));
+    if (overlap < 0.05) continue;
+    ++overlapping;
+    component[find(i)] = find(j);
+    if (set.Row(i) != set.Row(j)) ++row_links[{set.Row(i), set.Row(j)}];
+  }
+  EXPECT_GT(overlapping, 0.9 * pairs.size()) << pairs.size() << " pairs";
+  for (int i = 1; i < n; ++i) EXPECT_EQ(find(i), find(0)) << "image " << i << " is cut off";
+  EXPECT_GE(row_links[std::make_pair(0, 1)], RowSet::kPerRow / 2);
+  EXPECT_GE(row_links[std::make_pair(1, 2)], RowSet::kPerRow / 2);
+  EXPECT_EQ(row_links[std::make_pair(0, 2)], 0);  // The top and bottom rows do not overlap.
+
+  // Small sets match every pair.
+  options.coarse_min_images = n + 1;
+  EXPECT_EQ(SelectPairs(set.features, options, MatchOptions()).size(), static_cast<size_t>(all));
+  // Other modes ignore the features.
+  options.mode = PairSelectionOptions::Mode::kSequential;
+  EXPECT_EQ(SelectPairs(set.features, options, MatchOptions()), SelectPairs(n, options));
+}
+
+TEST(SelectPairs, CoarseChecksItsOptionsAndNeedsFeatures) {
+  PairSelectionOptions options;
+  options.mode = PairSelectionOptions::Mode::kCoarse;
+  EXPECT_EQ(options.Check(), "");
+  EXPECT_EQ(SelectPairs(5, options).size(), 10u);  // Without features: every pair.
+  options.coarse_keypoints = 1;
+  EXPECT_NE(options.Check(), "");
+  options = PairSelectionOptions();
+  options.coarse_min_matches = 0;
+  EXPECT_NE(options.Check(), "");
+  options = PairSelectionOptions();
+  options.threads = -1;
+  EXPECT_NE(options.Check(), "");
+}
+
+// Features holding unit rows as SIFT-like 8-bit histograms (plain SIFT, so that UnitDescriptors'
+// L2 normalisation gives them back to within 1/255 of the largest coordinate).
 ImageFeatures FeaturesFrom(const cv::Mat& descriptors) {
   ImageFeatures f;
   f.width = 100;
   f.height = 100;
-  f.descriptors = descriptors;
+  f.root_sift = false;
+  f.descriptors.create(descriptors.rows, descriptors.cols, CV_8U);
+  for (int r = 0; r < descriptors.rows; ++r) {
+    double max_value = 0;
+    cv::minMaxLoc(descriptors.row(r), nullptr, &max_value);
+    descriptors.row(r).convertTo(f.descriptors.row(r), CV_8U, 255.0 / max_value);
+  }
   f.keypoints_px.assign(descriptors.rows, Eigen::Vector2d::Zero());
   return f;
 }
