@@ -14,7 +14,10 @@ size_t SkipString(const std::string& text, size_t begin) {
 }  // namespace
 
 std::string PrettyJson(const nlohmann::ordered_json& value) {
-  const std::string text = value.dump(2);
+  // JSON is UTF-8: bytes of a file name that are not (a non-UTF-8 name) become U+FFFD rather than
+  // failing the whole report.
+  const std::string text =
+      value.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   std::string out;
   out.reserve(text.size());
   size_t i = 0;

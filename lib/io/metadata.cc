@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <string_view>
 
@@ -23,14 +24,34 @@ constexpr double kDegToRad = M_PI / 180.0;
 // Metadata blocks are small; anything larger is corrupt and skipped rather than read.
 constexpr uint64_t kMaxBlockBytes = 4 << 20;
 
-bool ReadBytes(std::ifstream& file, uint64_t offset, uint64_t size, std::string* out) {
-  if (size > kMaxBlockBytes) return false;
-  out->assign(size, '\0');
-  file.clear();
-  file.seekg(static_cast<std::streamoff>(offset));
-  file.read(out->data(), static_cast<std::streamsize>(size));
-  return file.gcount() == static_cast<std::streamsize>(size);
-}
+// Random access to a file's bytes: the open file (only the metadata blocks are read, not the
+// pixels), or the same bytes in memory.
+class ByteSource {
+ public:
+  ByteSource(std::ifstream* file, uint64_t size) : file_(file), size_(size) {}
+  explicit ByteSource(std::string_view bytes) : bytes_(bytes), size_(bytes.size()) {}
+
+  uint64_t size() const { return size_; }
+
+  // Bytes [offset, offset + size) into *out; false when they are not all there or too many.
+  bool Read(uint64_t offset, uint64_t size, std::string* out) const {
+    if (size > kMaxBlockBytes || offset > size_ || size > size_ - offset) return false;
+    if (file_ == nullptr) {
+      out->assign(bytes_.substr(offset, size));
+      return true;
+    }
+    out->assign(size, '\0');
+    file_->clear();
+    file_->seekg(static_cast<std::streamoff>(offset));
+    file_->read(out->data(), static_cast<std::streamsize>(size));
+    return file_->gcount() == static_cast<std::streamsize>(size);
+  }
+
+ private:
+  std::ifstream* file_ = nullptr;
+  std::string_view bytes_;
+  uint64_t size_ = 0;
+};
 
 uint64_t BigEndian(std::string_view bytes, size_t offset, int size) {
   uint64_t value = 0;
@@ -181,20 +202,20 @@ struct RawBlocks {
 };
 
 // JPEG: APP1 segments before the scan ("Exif\0\0" + TIFF; the XMP namespace URI + packet).
-void ReadJpegBlocks(std::ifstream& file, RawBlocks* blocks) {
+void ReadJpegBlocks(const ByteSource& file, RawBlocks* blocks) {
   static constexpr std::string_view kExif("Exif\0\0", 6);
   static constexpr std::string_view kXmp("http://ns.adobe.com/xap/1.0/\0", 29);
   std::string head;
-  if (!ReadBytes(file, 0, 2, &head) || head != "\xFF\xD8") return;
+  if (!file.Read(0, 2, &head) || head != "\xFF\xD8") return;
   uint64_t pos = 2;
   for (int segment = 0; segment < 1000; ++segment) {
-    if (!ReadBytes(file, pos, 4, &head) || static_cast<uint8_t>(head[0]) != 0xFF) return;
+    if (!file.Read(pos, 4, &head) || static_cast<uint8_t>(head[0]) != 0xFF) return;
     const uint8_t marker = static_cast<uint8_t>(head[1]);
     if (marker == 0xDA || marker == 0xD9) return;  // Start of scan / end of image.
     const uint64_t length = BigEndian(head, 2, 2);
     if (length < 2) return;
     std::string payload;
-    if (marker == 0xE1 && ReadBytes(file, pos + 4, length - 2, &payload)) {
+    if (marker == 0xE1 && file.Read(pos + 4, length - 2, &payload)) {
       if (blocks->exif.empty() && payload.compare(0, kExif.size(), kExif) == 0) {
         blocks->exif = payload.substr(kExif.size());
       } else if (blocks->xmp.empty() && payload.compare(0, kXmp.size(), kXmp) == 0) {
@@ -231,18 +252,19 @@ std::vector<Box> ChildBoxes(std::string_view bytes, uint64_t begin, uint64_t end
 
 // HEIF: the 'Exif' item of the meta box (found through iinf, located through iloc). Its payload
 // starts with a 4-byte offset to the TIFF header.
-void ReadHeifExif(std::ifstream& file, uint64_t file_size, RawBlocks* blocks) {
+void ReadHeifExif(const ByteSource& file, RawBlocks* blocks) {
+  const uint64_t file_size = file.size();
   std::string meta;
   uint64_t pos = 0;
   for (int box = 0; box < 100 && pos + 16 <= file_size; ++box) {
     std::string head;
-    if (!ReadBytes(file, pos, 16, &head)) return;
+    if (!file.Read(pos, 16, &head)) return;
     uint64_t size = BigEndian(head, 0, 4), header = 8;
     if (size == 1) size = BigEndian(head, 8, 8), header = 16;
     if (size == 0) size = file_size - pos;
     if (size < header || size > file_size - pos) return;
     if (head.compare(4, 4, "meta") == 0) {
-      if (!ReadBytes(file, pos + header, size - header, &meta)) return;
+      if (!file.Read(pos + header, size - header, &meta)) return;
       break;
     }
     pos += size;
@@ -299,10 +321,14 @@ void ReadHeifExif(std::ifstream& file, uint64_t file_size, RawBlocks* blocks) {
         return;
       }
       if (id != exif_id) continue;
+      // The fields are 64-bit: bound each term, as their sum can wrap around.
+      if (offset > std::numeric_limits<uint64_t>::max() - base) return;
       std::string part;
+      const uint64_t idat_size = idat_end - idat_begin;
       if ((method & 15) == 0) {
-        if (!ReadBytes(file, base + offset, length, &part)) return;
-      } else if ((method & 15) == 1 && idat_begin + base + offset + length <= idat_end) {
+        if (!file.Read(base + offset, length, &part)) return;
+      } else if ((method & 15) == 1 && base + offset <= idat_size &&
+                 length <= idat_size - (base + offset)) {
         part = meta.substr(idat_begin + base + offset, length);
       } else {
         return;
@@ -460,6 +486,29 @@ void FindFocal(const OIIO::ImageSpec& spec, const MetadataOptions& options, Imag
   }
 }
 
+// ReadImageMetadata's work on the file's bytes and OIIO's header of it.
+IoStatus ParseMetadata(const ByteSource& bytes, const std::string& format,
+                       const OIIO::ImageSpec& spec, const MetadataOptions& options,
+                       ImageMetadata* metadata) {
+  if (const std::string problem = options.Check(); !problem.empty()) {
+    return IoStatus::Error("MetadataOptions: " + problem);
+  }
+  *metadata = ImageMetadata();
+  RawBlocks raw;
+  if (format == "jpeg") ReadJpegBlocks(bytes, &raw);
+  if (format == "heif") ReadHeifExif(bytes, &raw);
+  const ExifExtras extras = ReadExifBlock(raw.exif);
+
+  const int orientation = spec.get_int_attribute("Orientation", 1);
+  metadata->sensor_orientation = orientation >= 1 && orientation <= 8 ? orientation : 1;
+  // The HEIF decoder applies the file's rotation itself and OIIO drops the tag: take EXIF's.
+  if (format == "heif" && extras.orientation) metadata->sensor_orientation = *extras.orientation;
+
+  FindGravity(spec, raw, extras, metadata);
+  FindFocal(spec, options, metadata);
+  return IoStatus::Ok();
+}
+
 }  // namespace
 
 std::string MetadataOptions::Check() const {
@@ -501,33 +550,19 @@ IoStatus ReadImageMetadata(const fs::path& path, const MetadataOptions& options,
 
 IoStatus ReadImageMetadata(const OpenedImage& image, const MetadataOptions& options,
                            ImageMetadata* metadata) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    return IoStatus::Error("MetadataOptions: " + problem);
-  }
   if (!image.input) return IoStatus::Error(image.path.string() + ": not open");
-  *metadata = ImageMetadata();
-  const fs::path& path = image.path;
-  const OIIO::ImageSpec& spec = image.input->spec();
-  const std::string format = image.input->format_name();
-
-  RawBlocks raw;
   std::error_code ec;
-  const uint64_t file_size = fs::file_size(path, ec);
-  std::ifstream file(path, std::ios::binary);
-  if (!ec && file) {
-    if (format == "jpeg") ReadJpegBlocks(file, &raw);
-    if (format == "heif") ReadHeifExif(file, file_size, &raw);
-  }
-  const ExifExtras extras = ReadExifBlock(raw.exif);
+  const uint64_t file_size = fs::file_size(image.path, ec);
+  std::ifstream file(image.path, std::ios::binary);
+  // An unreadable file still has OIIO's attributes.
+  const ByteSource bytes = !ec && file ? ByteSource(&file, file_size) : ByteSource("");
+  return ParseMetadata(bytes, image.input->format_name(), image.input->spec(), options, metadata);
+}
 
-  const int orientation = spec.get_int_attribute("Orientation", 1);
-  metadata->sensor_orientation = orientation >= 1 && orientation <= 8 ? orientation : 1;
-  // The HEIF decoder applies the file's rotation itself and OIIO drops the tag: take EXIF's.
-  if (format == "heif" && extras.orientation) metadata->sensor_orientation = *extras.orientation;
-
-  FindGravity(spec, raw, extras, metadata);
-  FindFocal(spec, options, metadata);
-  return IoStatus::Ok();
+IoStatus ParseImageMetadata(std::string_view file_bytes, const std::string& format,
+                            const OIIO::ImageSpec& spec, const MetadataOptions& options,
+                            ImageMetadata* metadata) {
+  return ParseMetadata(ByteSource(file_bytes), format, spec, options, metadata);
 }
 
 }  // namespace plumb::io

@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lib/io/image.h"
@@ -74,6 +75,15 @@ IoStatus ReadImageMetadata(const std::filesystem::path& path, const MetadataOpti
 // stays open for its pixels.
 IoStatus ReadImageMetadata(const OpenedImage& image, const MetadataOptions& options,
                            ImageMetadata* metadata);
+
+// The same from a file's bytes in memory (what ReadImageMetadata reads from the file) and OIIO's
+// header of it: its attributes (XMP, EXIF focal, orientation) and size. format is OIIO's format
+// name; "jpeg" (APP1 segments) and "heif" (the Exif item) have their bytes searched for maker notes
+// and XMP, other formats rely on the attributes alone. A spec without attributes leaves only what
+// the bytes hold. Fails only for invalid options.
+IoStatus ParseImageMetadata(std::string_view file_bytes, const std::string& format,
+                            const OIIO::ImageSpec& spec, const MetadataOptions& options,
+                            ImageMetadata* metadata);
 
 // The CONVENTIONS roll/pitch form: gravity = (Rx(pitch) Rz(roll))^T [0, 1, 0].
 Vec3 GravityFromRollPitchDeg(double roll_deg, double pitch_deg);

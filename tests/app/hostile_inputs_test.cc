@@ -265,14 +265,10 @@ TEST_F(HostileInputsTest, NonUtf8AndLongNamesWork) {
                           Quote((dir_ / "report.json").string()));
   EXPECT_TRUE(Contains(run.err, long_name + ": no gravity")) << run.err;
   EXPECT_TRUE(fs::exists(dir_ / "pano.jpg"));
-  // The report's JSON writer refuses names that are not UTF-8 (docs/errors.md): an input error
-  // naming the report, after the panorama was written.
-  if (run.code == kExitInput) {
-    EXPECT_TRUE(Contains(run.err, "report.json: cannot be written as JSON")) << run.err;
-  } else {
-    EXPECT_EQ(run.code, kExitSuccess) << run.err;
-    EXPECT_EQ(Registered(ReadReport()), kViews);
-  }
+  // The report is UTF-8 JSON: the bytes that are not become U+FFFD (docs/errors.md).
+  ASSERT_EQ(run.code, kExitSuccess) << run.err;
+  EXPECT_EQ(Registered(ReadReport()), kViews);
+  EXPECT_TRUE(Contains(ReadTextFile(dir_ / "report.json"), "caf\xef\xbf\xbd_\xef\xbf\xbd.jpg"));
 }
 
 TEST_F(HostileInputsTest, FolderWithoutImages) {

@@ -247,6 +247,48 @@ TEST(MetadataSamples, AppleMakerNoteHeif) {
   EXPECT_NEAR(*m.focal_px, 28 / std::hypot(36.0, 24.0) * std::hypot(4032.0, 3024.0), 1e-6);
 }
 
+// ParseImageMetadata on a file's bytes alone (a header without attributes) finds what the bytes
+// hold, maker notes and the XMP packet OIIO skips; with OIIO's header of the file it gives what
+// ReadImageMetadata gives.
+TEST(MetadataSamples, ParsedFromBytes) {
+  for (const char* file :
+       {"apple_AccelerationVector/exiftool_Apple.jpg", "gpano_xmp/exifr_issue-4_gpano_thumb.jpg",
+        "ricoh_theta_accelerometer/Ver1.10.JPG"}) {
+    SCOPED_TRACE(file);
+    const fs::path path = kSamples / file;
+    const ImageMetadata from_file = Read(path);
+    ASSERT_TRUE(from_file.gravity_in_stored_camera);
+    const std::string bytes = testing::ReadTextFile(path);
+    ImageMetadata from_bytes;
+    ASSERT_TRUE(
+        ParseImageMetadata(bytes, "jpeg", OIIO::ImageSpec(), MetadataOptions(), &from_bytes).ok);
+    ASSERT_TRUE(from_bytes.gravity_in_stored_camera);
+    EXPECT_EQ(from_bytes.gravity_source, from_file.gravity_source);
+    ExpectNear(*from_bytes.gravity_in_stored_camera, *from_file.gravity_in_stored_camera, 1e-12);
+    EXPECT_FALSE(from_bytes.focal_px);  // The EXIF focal comes from OIIO's attributes.
+
+    OpenedImage opened;
+    ASSERT_TRUE(OpenImage(path, &opened).ok);
+    ImageMetadata with_header;
+    ASSERT_TRUE(ParseImageMetadata(bytes, opened.input->format_name(), opened.input->spec(),
+                                   MetadataOptions(), &with_header)
+                    .ok);
+    EXPECT_EQ(with_header.gravity_source, from_file.gravity_source);
+    EXPECT_EQ(with_header.focal_px, from_file.focal_px);
+    EXPECT_EQ(with_header.sensor_orientation, from_file.sensor_orientation);
+    EXPECT_EQ(with_header.notes, from_file.notes);
+
+    // Another format's bytes are not searched: nothing without attributes.
+    ImageMetadata as_png;
+    ASSERT_TRUE(ParseImageMetadata(bytes, "png", OIIO::ImageSpec(), MetadataOptions(), &as_png).ok);
+    EXPECT_FALSE(as_png.gravity_in_stored_camera);
+  }
+  MetadataOptions bad;
+  bad.min_fov_deg = 0;
+  ImageMetadata m;
+  EXPECT_FALSE(ParseImageMetadata("", "jpeg", OIIO::ImageSpec(), bad, &m).ok);
+}
+
 class MetadataFileTest : public testing::TempDirTest {};
 
 // A small grey JPEG with the given attributes, written by OIIO.

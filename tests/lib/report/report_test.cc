@@ -285,10 +285,17 @@ TEST_F(ReportTest, FailedWriteLeavesNoFile) {
   status = WriteReport(path, report, false);
   EXPECT_FALSE(status.ok);
   EXPECT_NE(status.error.find("panoramas[0].images[2].gravity"), std::string::npos) << status.error;
-  report = MakeTestReport();
-  report.unregistered[0].file = "bad\xff name.jpg";  // Not UTF-8.
-  EXPECT_FALSE(WriteReport(path, report, false).ok);
   EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// File names need not be UTF-8 (Linux allows any bytes); JSON must be: the others become U+FFFD.
+TEST_F(ReportTest, NamesThatAreNotUtf8AreWrittenWithReplacementCharacters) {
+  Report report = MakeTestReport();
+  report.unregistered[0].file = "bad\xff name.jpg";
+  ASSERT_TRUE(WriteReport(dir_ / "report.json", report, false).ok);
+  Report read;
+  ASSERT_TRUE(ReadReport(dir_ / "report.json", &read).ok);
+  EXPECT_EQ(read.unregistered[0].file, "bad\xef\xbf\xbd name.jpg");
 }
 
 TEST_F(ReportTest, MalformedFilesNameTheFileAndKey) {
