@@ -22,6 +22,8 @@ add_test(NAME synthetic_script_smoke
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(synthetic_study_smoke synthetic_study_distortion_smoke synthetic_script_smoke
                      PROPERTIES TIMEOUT 60)
+set_tests_properties(synthetic_study_smoke synthetic_study_distortion_smoke synthetic_script_smoke
+                     PROPERTIES LABELS slow)
 
 # pairs_table: the paper's real-data Table 2 and Fig. 4 (scripts/eval/pairs.py). The quick run
 # fails when H1f(G) on undistorted pairs misses sane bounds (median error 1 px, focal 1 %,
@@ -31,7 +33,7 @@ add_test(NAME pairs_script_quick
          COMMAND /usr/bin/python3 scripts/eval/pairs.py --quick --build ${CMAKE_BINARY_DIR}
                  --out ${CMAKE_BINARY_DIR}/pairs_quick
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(pairs_script_quick PROPERTIES TIMEOUT 600)
+set_tests_properties(pairs_script_quick PROPERTIES TIMEOUT 600 LABELS slow)
 
 # End-to-end comparison with OpenCV and Hugin on one small set (scripts/eval/run.sh --quick): fails
 # when a tool did not run or plumb's scores leave their bounds; Hugin's cpfind dominates the time.
@@ -39,4 +41,4 @@ target_link_libraries(opencv_stitch PRIVATE CLI11::CLI11)
 add_test(NAME eval_quick
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/eval/run.sh --quick --build ${CMAKE_BINARY_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(eval_quick PROPERTIES TIMEOUT 1800 LABELS eval)
+set_tests_properties(eval_quick PROPERTIES TIMEOUT 1800 LABELS "eval;slow")

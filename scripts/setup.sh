@@ -5,10 +5,11 @@ set -euo pipefail
 
 packages=(
   cmake ninja-build g++ pkg-config clang-format
+  clang-14 libclang-rt-14-dev  # the sanitizer build and libFuzzer (scripts/test.sh)
   libeigen3-dev libopencv-dev libceres-dev libopenimageio-dev openimageio-tools
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-pil
-  hugin-tools enblend time
+  hugin-tools enblend time jq
 )
 
 missing=()

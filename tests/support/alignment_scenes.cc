@@ -52,7 +52,11 @@ alignment::VerifiedPair MakeScenePair(const AlignmentScene& scene, int a, int b,
   std::uniform_real_distribution<double> ux(0, ca.width - 1), uy(0, ca.height - 1);
   std::uniform_real_distribution<double> vx(0, cb.width - 1), vy(0, cb.height - 1);
   std::uniform_real_distribution<double> unit(0, 1);
-  std::normal_distribution<double> noise(0.0, options.pixel_noise_px);
+  // A standard normal scaled: the standard forbids a zero standard deviation (noise-free problems).
+  std::normal_distribution<double> standard_normal(0.0, 1.0);
+  const auto noise = [&](std::mt19937_64& g) {
+    return options.pixel_noise_px * standard_normal(g);
+  };
   alignment::VerifiedPair pair;
   pair.image_a = a;
   pair.image_b = b;

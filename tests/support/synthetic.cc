@@ -61,7 +61,9 @@ SyntheticPair MakeSyntheticPair(const SyntheticPairOptions& o, std::mt19937_64& 
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_real_distribution<double> box_xy(-3.0, 3.0), box_z(4.0, 6.0);
   std::uniform_real_distribution<double> any_yaw(-M_PI, M_PI);
-  std::normal_distribution<double> noise(0.0, o.pixel_noise_px);
+  // A standard normal scaled: the standard forbids a zero standard deviation (noise-free problems).
+  std::normal_distribution<double> standard_normal(0.0, 1.0);
+  const auto noise = [&](std::mt19937_64& g) { return o.pixel_noise_px * standard_normal(g); };
 
   const auto angle = [&](const std::optional<double>& fixed, double max_deg) {
     return Rad(fixed ? *fixed : max_deg * unit(rng));
