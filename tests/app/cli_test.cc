@@ -53,14 +53,7 @@ class CliTest : public plumb::testing::TempDirTest {
 
   // A copy of the set in dir_/name (images and sidecars, not the ground truth).
   fs::path CopySet(const std::string& name) {
-    const fs::path copy = dir_ / name;
-    fs::create_directories(copy);
-    for (const auto& entry : fs::directory_iterator(set_)) {
-      if (entry.path().filename() != "ground_truth.json") {
-        fs::copy_file(entry.path(), copy / entry.path().filename());
-      }
-    }
-    return copy;
+    return plumb::testing::CopyImagesAndSidecars(set_, dir_ / name);
   }
   // plumb stitch at a small output width (fast), outputs in dir_.
   Outcome Stitch(const std::string& args) {

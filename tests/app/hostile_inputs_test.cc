@@ -129,14 +129,7 @@ class HostileInputsTest : public plumb::testing::TempDirTest {
 
   // A copy of the set (images and sidecars) in dir_/name.
   fs::path CopySet(const std::string& name) {
-    const fs::path copy = dir_ / name;
-    fs::create_directories(copy);
-    for (const auto& entry : fs::directory_iterator(set_)) {
-      if (entry.path().filename() != "ground_truth.json") {
-        fs::copy_file(entry.path(), copy / entry.path().filename());
-      }
-    }
-    return copy;
+    return plumb::testing::CopyImagesAndSidecars(set_, dir_ / name);
   }
   static std::string View(int k) {
     return ReadTextFile(set_ / ("view_00" + std::to_string(k) + ".jpg"));

@@ -30,4 +30,15 @@ bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
+std::filesystem::path CopyImagesAndSidecars(const std::filesystem::path& set,
+                                            const std::filesystem::path& copy) {
+  std::filesystem::create_directories(copy);
+  for (const auto& entry : std::filesystem::directory_iterator(set)) {
+    if (entry.path().filename() != "ground_truth.json") {
+      std::filesystem::copy_file(entry.path(), copy / entry.path().filename());
+    }
+  }
+  return copy;
+}
+
 }  // namespace plumb::testing

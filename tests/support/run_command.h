@@ -20,4 +20,9 @@ CommandOutcome RunShell(const std::string& command, const std::filesystem::path&
 
 bool Contains(const std::string& text, const std::string& part);
 
+// A copy of a `plumb synth` set's images and sidecars (not its ground truth) in the folder copy,
+// created; returns copy.
+std::filesystem::path CopyImagesAndSidecars(const std::filesystem::path& set,
+                                            const std::filesystem::path& copy);
+
 }  // namespace plumb::testing

@@ -3,12 +3,15 @@
 // without _fuzz); inputs easier to read as their construction are built here.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "lib/io/image.h"
 #include "lib/io/metadata.h"
 #include "lib/io/sidecar.h"
 #include "tests/support/temp_dir.h"
@@ -82,6 +85,18 @@ TEST(FuzzRegression, SavedInputs) {
       }
     } else if (target == "metadata") {
       for (const char* format : {"jpeg", "heif"}) ParseAs(bytes, format);
+    } else if (target == "image") {
+      // Loaded from a file named by its format, as image_fuzz writes it.
+      const fs::path path =
+          fs::temp_directory_path() / ("plumb_fuzz_regression_" + std::to_string(::getpid()) +
+                                       (bytes.rfind("\x89PNG", 0) == 0 ? ".png" : ".jpg"));
+      std::ofstream(path, std::ios::binary) << bytes;
+      LoadedImage image;
+      const IoStatus status = LoadImage(path, LoadOptions(), &image);
+      if (!status.ok) {
+        EXPECT_EQ(status.error.rfind(path.string(), 0), 0u) << status.error;
+      }
+      fs::remove(path);
     } else if (name != "README.md") {
       ADD_FAILURE() << "no target named by " << name;
     }
