@@ -124,6 +124,15 @@ inline double Horner(const double* p, int n, double x) {
   return v;
 }
 
+// A bracket [lo, hi] around a sign change, narrowed to x by the sign f of p(x).
+inline void NarrowBracket(double f, bool lo_negative, double x, double* lo, double* hi) {
+  if ((f < 0.0) == lo_negative) {
+    *lo = x;
+  } else {
+    *hi = x;
+  }
+}
+
 template <int N>
 inline void HornerWithTwoDerivatives(const double* p, double x, double* f, double* df,
                                      double* ddf) {
@@ -710,11 +719,7 @@ double PolishOnP(const double* p, const Refiner::Polisher& start) {
     double f, df, ddf;
     HornerWithTwoDerivatives<N>(p, x, &f, &df, &ddf);
     if (f == 0.0) return x;
-    if ((f < 0.0) == lo_negative) {
-      lo = x;
-    } else {
-      hi = x;
-    }
+    NarrowBracket(f, lo_negative, x, &lo, &hi);
     // One division and one square root: Laguerre x - n f / (f' +- sqrt(disc)), or Newton
     // x - n f / (n f') where disc < 0.
     const double disc = (N - 1) * ((N - 1) * df * df - N * f * ddf);
@@ -874,11 +879,7 @@ double MonotoneRoot(const double* p, const EndPoint& lo_end, const EndPoint& hi_
     double f, df, ddf;
     HornerWithTwoDerivatives<N>(p, x, &f, &df, &ddf);
     if (f == 0.0) return x;
-    if ((f < 0.0) == lo_negative) {
-      lo = x;
-    } else {
-      hi = x;
-    }
+    NarrowBracket(f, lo_negative, x, &lo, &hi);
     const double step = 2.0 * f * df / (2.0 * df * df - f * ddf);
     double xn = x - step;
     const double a = std::abs(step);
