@@ -2,8 +2,8 @@
 # ctest (label `fuzz`) for a bounded time on its seed corpus.
 file(GLOB PLUMB_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 
-# Coverage feedback from the code under fuzz: lib/io, compiled into plumb_lib. Only there, so that
-# the sanitized tests linking plumb_lib do not pay for comparison tracing everywhere (the ASan
+# Coverage feedback from the code under fuzz: lib/io, compiled into plumb_io. Only there, so that
+# the sanitized tests linking plumb_io do not pay for comparison tracing everywhere (the ASan
 # runtime provides the coverage callbacks in binaries without libFuzzer).
 file(GLOB PLUMB_FUZZED_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/io/*.cc)
 set_source_files_properties(${PLUMB_FUZZED_SOURCES} DIRECTORY ${PROJECT_SOURCE_DIR}/lib
@@ -12,7 +12,7 @@ set_source_files_properties(${PLUMB_FUZZED_SOURCES} DIRECTORY ${PROJECT_SOURCE_D
 # Generated seeds (fuzz_seeds.cc) in the build dir, written by the ctest fixture fuzz_seeds.
 set(PLUMB_FUZZ_SEEDS ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_executable(plumb_fuzz_seeds fuzz_seeds.cc)
-target_link_libraries(plumb_fuzz_seeds PRIVATE plumb_lib)
+target_link_libraries(plumb_fuzz_seeds PRIVATE plumb_io)
 add_test(NAME fuzz_seeds COMMAND plumb_fuzz_seeds ${PLUMB_FUZZ_SEEDS})
 set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP plumb_fuzz_seeds LABELS fuzz)
 
@@ -67,7 +67,7 @@ foreach(source ${PLUMB_FUZZ_SOURCES})
     message(FATAL_ERROR "fuzz/CMakeLists.txt: no seeds listed for ${name}")
   endif()
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE plumb_lib)
+  target_link_libraries(${name} PRIVATE plumb_io)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus/${target})
@@ -81,17 +81,7 @@ foreach(source ${PLUMB_FUZZ_SOURCES})
                    -malloc_limit_mb=2048
                    -max_len=${${target}_max_len} -print_final_stats=1
                    -artifact_prefix=${artifacts}/${target}- ${corpus} ${${target}_seeds})
-  # image_fuzz finds, with seed 1 within a minute, a heap overflow inside Debian's OpenImageIO 2.4
-  # (JpgInput::open runs strcmp on a marker libjpeg did not terminate; input
-  # tests/lib/io/fuzz_regressions/image-oiio-jpeg-marker-strcmp-overflow). Not ours to fix, so
-  # it is labelled `upstream`, run by hand, not by CI's `fuzz` runs.
-  if(target STREQUAL "image")
-    set(label upstream)
-  else()
-    set(label fuzz)
-  endif()
-  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300
-                                          FIXTURES_REQUIRED plumb_fuzz_seeds)
+  set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 300 FIXTURES_REQUIRED plumb_fuzz_seeds)
 endforeach()
 
 # Everything the fuzz runs need (scripts/test.sh builds this and plumb_fast_tests).

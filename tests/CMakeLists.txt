@@ -1,15 +1,25 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Shared helpers for tests and benchmarks (synthetic problems, allocation counting).
+# Shared helpers for tests and benchmarks. plumb_test_base needs only plumb_io (files, images,
+# processes, reference roots, allocation counting); plumb_test_support adds the synthetic
+# problems, scenes and real pairs built with the whole pipeline.
+set(PLUMB_TEST_BASE_SOURCES
+    support/allocation_counter.cc support/images.cc support/polynomial_roots.cc
+    support/run_command.cc support/small_disk.cc support/temp_dir.cc)
+list(TRANSFORM PLUMB_TEST_BASE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_library(plumb_test_base STATIC ${PLUMB_TEST_BASE_SOURCES})
+target_link_libraries(plumb_test_base PUBLIC plumb_io GTest::gtest)
 file(GLOB PLUMB_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
+list(REMOVE_ITEM PLUMB_TEST_SUPPORT_SOURCES ${PLUMB_TEST_BASE_SOURCES})
 add_library(plumb_test_support STATIC ${PLUMB_TEST_SUPPORT_SOURCES})
-target_link_libraries(plumb_test_support PUBLIC plumb_lib plumb_solvers GTest::gtest)
+target_link_libraries(plumb_test_support PUBLIC plumb_test_base plumb_lib plumb_solvers)
 
-# Test binaries labelled `fast`: the unit tests of the parsers, reports, root finders, matching and
-# alignment, what CI runs again in the sanitizer build (scripts/test.sh; its build and run must fit
-# CI's budget). Every other one is `slow`. The target plumb_fast_tests builds just the fast ones.
-set(PLUMB_FAST_TEST_DIRS lib/io lib/report lib/matching lib/features lib/alignment solvers/poly)
+# Test binaries labelled `fast`: the unit tests of the parsers and image I/O, feature detection and
+# the root finders, what CI runs again in the sanitizer build (scripts/test.sh). They link only
+# plumb_features and plumb_test_base, so that build compiles no more than they need and fits CI's
+# budget. Every other one is `slow`. The target plumb_fast_tests builds just the fast ones.
+set(PLUMB_FAST_TEST_DIRS lib/io lib/features solvers/poly)
 
 # Every tests/**/NAME_test.cc is one test binary NAME_test, run from the project root so that
 # tests can read ../shared/data.
@@ -18,13 +28,14 @@ add_custom_target(plumb_fast_tests)
 foreach(source ${PLUMB_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE plumb_test_support GTest::gtest GTest::gtest_main)
   file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${source})
   get_filename_component(folder ${relative} DIRECTORY)
   if(folder IN_LIST PLUMB_FAST_TEST_DIRS)
+    target_link_libraries(${name} PRIVATE plumb_test_base plumb_features GTest::gtest_main)
     set(label fast)
     add_dependencies(plumb_fast_tests ${name})
   else()
+    target_link_libraries(${name} PRIVATE plumb_test_support GTest::gtest GTest::gtest_main)
     set(label slow)
   endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 120

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
 #include "lib/io/atomic_file.h"
+#include "lib/io/jpeg_segments.h"
 
 namespace plumb::io {
 
@@ -42,10 +44,28 @@ void FillInfo(const OIIO::ImageInput& in, ImageInfo* info) {
   if (std::isfinite(focal35) && focal35 > 0.0f) info->exif_focal_35mm = focal35;
 }
 
+// Why OpenImageIO 2.4 must not open the file (it would read past the end of a JPEG segment), or
+// empty. Other formats, and JPEG files named otherwise, are told apart by their first bytes.
+std::string UnsafeForOiio(const fs::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  const ReadBytes read = [&file](uint64_t offset, uint64_t size, std::string* out) {
+    out->assign(size, '\0');
+    file.clear();
+    file.seekg(static_cast<std::streamoff>(offset));
+    file.read(out->data(), static_cast<std::streamsize>(size));
+    out->resize(file ? size : static_cast<uint64_t>(std::max<std::streamsize>(file.gcount(), 0)));
+  };
+  return FindUnterminatedJpegName(read);
+}
+
 std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     *error = path.string() + ": no such file";
+    return nullptr;
+  }
+  if (const std::string problem = UnsafeForOiio(path); !problem.empty()) {
+    *error = path.string() + ": malformed JPEG: " + problem;
     return nullptr;
   }
   OIIO::ImageSpec config;

@@ -11,6 +11,7 @@
 #include <map>
 #include <string_view>
 
+#include "lib/io/jpeg_segments.h"
 #include "solvers/gravity.h"
 
 namespace plumb::io {
@@ -205,25 +206,20 @@ struct RawBlocks {
 void ReadJpegBlocks(const ByteSource& file, RawBlocks* blocks) {
   static constexpr std::string_view kExif("Exif\0\0", 6);
   static constexpr std::string_view kXmp("http://ns.adobe.com/xap/1.0/\0", 29);
-  std::string head;
-  if (!file.Read(0, 2, &head) || head != "\xFF\xD8") return;
-  uint64_t pos = 2;
-  for (int segment = 0; segment < 1000; ++segment) {
-    if (!file.Read(pos, 4, &head) || static_cast<uint8_t>(head[0]) != 0xFF) return;
-    const uint8_t marker = static_cast<uint8_t>(head[1]);
-    if (marker == 0xDA || marker == 0xD9) return;  // Start of scan / end of image.
-    const uint64_t length = BigEndian(head, 2, 2);
-    if (length < 2) return;
-    std::string payload;
-    if (marker == 0xE1 && file.Read(pos + 4, length - 2, &payload)) {
-      if (blocks->exif.empty() && payload.compare(0, kExif.size(), kExif) == 0) {
-        blocks->exif = payload.substr(kExif.size());
-      } else if (blocks->xmp.empty() && payload.compare(0, kXmp.size(), kXmp) == 0) {
-        blocks->xmp = payload.substr(kXmp.size());
-      }
+  const ReadBytes read = [&file](uint64_t offset, uint64_t size, std::string* out) {
+    out->clear();
+    if (offset < file.size()) file.Read(offset, std::min(size, file.size() - offset), out);
+  };
+  ForEachJpegHeaderSegment(read, [blocks](const JpegSegment& segment) {
+    if (segment.marker != 0xE1 || segment.truncated) return true;
+    const std::string& payload = segment.payload;
+    if (blocks->exif.empty() && payload.compare(0, kExif.size(), kExif) == 0) {
+      blocks->exif = payload.substr(kExif.size());
+    } else if (blocks->xmp.empty() && payload.compare(0, kXmp.size(), kXmp) == 0) {
+      blocks->xmp = payload.substr(kXmp.size());
     }
-    pos += 2 + length;
-  }
+    return true;
+  });
 }
 
 // One ISO-BMFF box: its type and the range of its content.

@@ -1,0 +1,83 @@
+#include "lib/io/jpeg_segments.h"
+
+#include <algorithm>
+
+namespace plumb::io {
+
+namespace {
+
+constexpr uint8_t kStartOfImage = 0xD8, kEndOfImage = 0xD9, kStartOfScan = 0xDA;
+
+// Markers without a length field: TEM and the restart markers.
+bool StandsAlone(uint8_t marker) { return marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7); }
+
+// The next marker at or after pos, as libjpeg's next_marker finds it: any bytes up to a 0xFF, any
+// fill 0xFF after it, and a 0xFF followed by 0 (a stuffed data byte) is not a marker. Sets *marker
+// and *at (the offset of its last 0xFF); false at the end of the file.
+bool NextMarker(const ReadBytes& read, uint64_t pos, uint8_t* marker, uint64_t* at) {
+  constexpr uint64_t kChunk = 4096;
+  std::string chunk;
+  bool after_ff = false;
+  for (uint64_t begin = pos;; begin += kChunk) {
+    read(begin, kChunk, &chunk);
+    if (chunk.empty()) return false;
+    for (size_t k = 0; k < chunk.size(); ++k) {
+      const uint8_t byte = static_cast<uint8_t>(chunk[k]);
+      if (after_ff && byte != 0xFF && byte != 0) {
+        *marker = byte;
+        *at = begin + k - 1;
+        return true;
+      }
+      after_ff = byte == 0xFF;
+    }
+  }
+}
+
+}  // namespace
+
+bool ForEachJpegHeaderSegment(const ReadBytes& read,
+                              const std::function<bool(const JpegSegment&)>& visit) {
+  std::string head;
+  read(0, 2, &head);
+  if (head.size() < 2 || static_cast<uint8_t>(head[0]) != 0xFF ||
+      static_cast<uint8_t>(head[1]) != kStartOfImage) {
+    return false;
+  }
+  uint64_t pos = 2;
+  JpegSegment segment;
+  while (NextMarker(read, pos, &segment.marker, &segment.offset)) {
+    pos = segment.offset + 2;
+    if (StandsAlone(segment.marker)) continue;
+    if (segment.marker == kStartOfImage || segment.marker == kEndOfImage ||
+        segment.marker == kStartOfScan) {
+      break;
+    }
+    read(pos, 2, &head);
+    if (head.size() < 2) break;
+    const uint64_t length =
+        static_cast<uint64_t>(static_cast<uint8_t>(head[0])) << 8 | static_cast<uint8_t>(head[1]);
+    if (length < 2) break;  // libjpeg stops: "Bogus marker length".
+    read(pos + 2, length - 2, &segment.payload);
+    segment.truncated = segment.payload.size() < length - 2;
+    if (!visit(segment) || segment.truncated) break;
+    pos += length;
+  }
+  return true;
+}
+
+std::string FindUnterminatedJpegName(const ReadBytes& read) {
+  std::string problem;
+  ForEachJpegHeaderSegment(read, [&problem](const JpegSegment& segment) {
+    const bool named = segment.marker == 0xE1 || segment.marker == 0xE2 || segment.marker == 0xED;
+    if (named &&
+        std::find(segment.payload.begin(), segment.payload.end(), '\0') == segment.payload.end()) {
+      problem = "its APP" + std::to_string(segment.marker - 0xE0) + " segment at byte " +
+                std::to_string(segment.offset) + " has no NUL-terminated name";
+      return false;
+    }
+    return true;
+  });
+  return problem;
+}
+
+}  // namespace plumb::io
