@@ -49,6 +49,7 @@ double StandardNormal(std::mt19937_64& rng) {
 struct Footprint {
   Vec2 uv;
   Vec2 major_direction;  // Unit, in panorama pixels.
+  Vec2 major_in_view;    // The view-pixel step J maps onto the whole long axis [view px].
   double major = 0.0;    // Length of the long axis [panorama px].
   double minor = 0.0;    // Length of the short axis [panorama px].
 };
@@ -87,6 +88,12 @@ Footprint ComputeFootprint(const camera::Camera& camera, double x, double y, int
   } else {
     fp.major_direction = a >= c ? Vec2(1, 0) : Vec2(0, 1);
   }
+  // J = U diag(major, minor) V^T: the long axis is J v1 with v1 = J^T u1 / major.
+  if (fp.major > 0.0) {
+    fp.major_in_view = Vec2(j00 * fp.major_direction.x() + j10 * fp.major_direction.y(),
+                            j01 * fp.major_direction.x() + j11 * fp.major_direction.y()) /
+                       fp.major;
+  }
   return fp;
 }
 
@@ -97,29 +104,37 @@ void PlanTaps(const Footprint& fp, int max_anisotropy, int* taps, double* tap_fo
   *tap_footprint = std::max(fp.major / *taps, fp.minor);
 }
 
-// Bilinear sample of one level at level-0 coordinates (u0, v0), accumulated with weight into sum.
-// Longitude wraps; rows clamp at the poles.
-void AccumulateBilinear(const cv::Mat& level, double scale_u, double scale_v, double u0, double v0,
-                        double weight, double* sum) {
+// Linear sample of row y of a level (any integer y: rows beyond a pole are the rows before it,
+// half a turn round, as on the sphere) at column u, accumulated with weight into sum. Longitude
+// wraps.
+void AccumulateRow(const cv::Mat& level, double u, int y, double weight, double* sum) {
   const int cn = level.channels();
-  const double u = (u0 + 0.5) * scale_u - 0.5;
-  const double v = (v0 + 0.5) * scale_v - 0.5;
-  const double fu = std::floor(u), fv = std::floor(v);
-  const double au = u - fu, av = v - fv;
   const int w = level.cols, h = level.rows;
-  int x0 = static_cast<int>(fu) % w;
+  if (y < 0 || y >= h) {
+    y = std::clamp(y < 0 ? -1 - y : 2 * h - 1 - y, 0, h - 1);
+    u += 0.5 * w;
+  }
+  const double fu = std::floor(u);
+  const double au = u - fu;
+  int x0 = static_cast<int>(std::fmod(fu, w));
   if (x0 < 0) x0 += w;
   const int x1 = x0 + 1 == w ? 0 : x0 + 1;
-  const int y0 = std::clamp(static_cast<int>(fv), 0, h - 1);
-  const int y1 = std::clamp(static_cast<int>(fv) + 1, 0, h - 1);
-  const float* row0 = level.ptr<float>(y0);
-  const float* row1 = level.ptr<float>(y1);
-  const double w00 = (1 - au) * (1 - av) * weight, w01 = au * (1 - av) * weight;
-  const double w10 = (1 - au) * av * weight, w11 = au * av * weight;
+  const float* row = level.ptr<float>(y);
   for (int k = 0; k < cn; ++k) {
-    sum[k] += w00 * row0[x0 * cn + k] + w01 * row0[x1 * cn + k] + w10 * row1[x0 * cn + k] +
-              w11 * row1[x1 * cn + k];
+    sum[k] += weight * ((1 - au) * row[x0 * cn + k] + au * row[x1 * cn + k]);
   }
+}
+
+// Bilinear sample of one level at level-0 coordinates (u0, v0), accumulated with weight into sum.
+void AccumulateBilinear(const cv::Mat& level, double scale_u, double scale_v, double u0, double v0,
+                        double weight, double* sum) {
+  const double u = (u0 + 0.5) * scale_u - 0.5;
+  const double v = (v0 + 0.5) * scale_v - 0.5;
+  const double fv = std::floor(v);
+  const double av = v - fv;
+  const int y0 = static_cast<int>(fv);
+  AccumulateRow(level, u, y0, (1 - av) * weight, sum);
+  AccumulateRow(level, u, y0 + 1, av * weight, sum);
 }
 
 // Pads an equirectangular image by p pixels as the sphere continues: columns wrap around, and the
@@ -225,8 +240,13 @@ cv::Mat RenderView(const EquirectPyramid& pyramid, const camera::Camera& camera,
         const double t = level - l0;
         double sum[4] = {0, 0, 0, 0};
         for (int k = 0; k < taps; ++k) {
-          const double offset = ((k + 0.5) / taps - 0.5) * fp.major;
-          const Vec2 uv = fp.uv + offset * fp.major_direction;
+          const double offset = (k + 0.5) / taps - 0.5;
+          const Vec2 uv = taps == 1 ? fp.uv
+                                    : compose::EquirectFromDirection(
+                                          camera.R_world_from_camera *
+                                              camera::RayInCameraFromPixel(
+                                                  camera, Vec2(x, y) + offset * fp.major_in_view),
+                                          base.cols, base.rows);
           AccumulateBilinear(pyramid.levels[l0], scale_u[l0], scale_v[l0], uv.x(), uv.y(),
                              (1.0 - t) / taps, sum);
           if (t > 0.0) {

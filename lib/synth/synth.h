@@ -19,7 +19,9 @@
 // footprint any output pixel has, then a Gaussian pyramid is built on the sphere (longitude wraps,
 // rows continue across the poles), and each output pixel is sampled trilinearly at the level of
 // its footprint, with up to max_anisotropy taps along the footprint's long axis (towards the poles
-// one output pixel covers a long, thin strip of the panorama).
+// one output pixel covers a long, thin strip of the panorama). Taps are placed through the exact
+// view-to-panorama mapping, and lookups past a pole continue on its far side, so views that contain
+// a pole are right there too.
 #pragma once
 
 #include <cstdint>

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -80,20 +81,67 @@ TEST(PairRefineTest, AnalyticJacobianMatchesCentralDifferences) {
   }
 }
 
+// Standard deviations of a fit the fixture's pixel noise predicts, from the Gauss-Newton covariance
+// s^2 (J^T J)^-1 at model; a parameter the camera model fixes has 0. A transfer residual carries
+// the noise of both points (variance 2 sigma^2), and the forward and backward residuals count each
+// correspondence twice (another factor 2): s = 2 sigma.
+struct PredictedSigmas {
+  double rotation_deg = 0;  // sqrt of the trace of the rotation block.
+  double log_f1 = 0, log_f2 = 0, lambda1 = 0, lambda2 = 0;
+};
+
+PredictedSigmas PredictSigmas(const RefineProblem& problem, const PairModel& model,
+                              double pixel_noise_px) {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  TransferResiduals(problem, model, &r, &J);
+  const Eigen::MatrixXd covariance =
+      std::pow(2 * pixel_noise_px, 2) * (J.transpose() * J).inverse();
+  const auto sigma = [&](int column) { return std::sqrt(covariance(column, column)); };
+  PredictedSigmas out;
+  out.rotation_deg = std::sqrt(covariance.topLeftCorner(3, 3).trace()) * 180 / M_PI;
+  // Columns after the rotation (pair_refine.h): log focal(s), then lambda(s).
+  int next = 3;
+  if (HasUnknownFocal(problem.camera)) {
+    out.log_f1 = sigma(next++);
+    out.log_f2 = IsVarying(problem.camera) ? sigma(next++) : out.log_f1;
+  }
+  if (HasDistortion(problem.camera)) {
+    out.lambda1 = sigma(next++);
+    out.lambda2 = problem.camera == CameraModel::kVarying ? sigma(next++) : out.lambda1;
+  }
+  return out;
+}
+
 TEST(PairRefineTest, RecoversPerturbedModels) {
   for (CameraModel camera : kModels) {
     SCOPED_TRACE(CameraModelName(camera));
     Fixture f = MakeFixture(camera, /*yaw_only=*/false, 4);
+    // The least-squares optimum of these noisy points, where refinement must arrive from a start
+    // in its basin.
+    PairModel fit = f.truth;
+    ASSERT_TRUE(RefinePairModel(f.problem, &fit));
     Eigen::VectorXd step = Eigen::VectorXd::Zero(RefineParameterCount(f.problem));
     step.head<3>() = Vec3(0.01, -0.02, 0.015);
     for (int j = 3; j < step.size(); ++j) step[j] = 0.03;
     PairModel model = StepModel(f.problem, f.truth, step);
     ASSERT_TRUE(RefinePairModel(f.problem, &model));
-    EXPECT_LT(testing::RotationErrorDeg(model.R_2_from_1, f.truth.R_2_from_1), 0.05);
-    EXPECT_NEAR(model.f1, f.truth.f1, 0.005 * f.truth.f1);
-    EXPECT_NEAR(model.f2, f.truth.f2, 0.005 * f.truth.f2);
-    EXPECT_NEAR(model.lambda1, f.truth.lambda1, 0.01);
-    EXPECT_NEAR(model.lambda2, f.truth.lambda2, 0.01);
+    EXPECT_LT(testing::RotationErrorDeg(model.R_2_from_1, fit.R_2_from_1), 1e-4);
+    EXPECT_NEAR(model.f1, fit.f1, 1e-5 * fit.f1);
+    EXPECT_NEAR(model.f2, fit.f2, 1e-5 * fit.f2);
+    EXPECT_NEAR(model.lambda1, fit.lambda1, 1e-5);
+    EXPECT_NEAR(model.lambda2, fit.lambda2, 1e-5);
+    // The optimum's distance from the truth is one draw of the noise (a draw that differs between
+    // compilers: tests/support/synthetic.cc), so it is bounded by five predicted standard
+    // deviations rather than by numbers read off one draw (seed 4's focal+distortion rotation is
+    // 0.052 deg, 1.3 sigma, under clang).
+    const PredictedSigmas sigmas = PredictSigmas(f.problem, fit, 0.3);
+    EXPECT_LT(testing::RotationErrorDeg(fit.R_2_from_1, f.truth.R_2_from_1),
+              5 * sigmas.rotation_deg);
+    EXPECT_LE(std::abs(std::log(fit.f1 / f.truth.f1)), 5 * sigmas.log_f1);
+    EXPECT_LE(std::abs(std::log(fit.f2 / f.truth.f2)), 5 * sigmas.log_f2);
+    EXPECT_LE(std::abs(fit.lambda1 - f.truth.lambda1), 5 * sigmas.lambda1);
+    EXPECT_LE(std::abs(fit.lambda2 - f.truth.lambda2), 5 * sigmas.lambda2);
   }
 }
 

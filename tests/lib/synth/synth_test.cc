@@ -102,7 +102,11 @@ PixelErrors DirectionErrors(const cv::Mat& view, const io::GroundTruthImage& cam
   std::uniform_real_distribution<double> uniform(-1, 1);
   PixelErrors errors;
   while (errors.count < samples) {
-    const Vec3 ray_in_camera(uniform(rng), uniform(rng) * 0.8, 1.0);
+    // Separate statements: the order of evaluation of a constructor's arguments differs between
+    // compilers, and with it the seed's directions.
+    const double ray_x = uniform(rng);
+    const double ray_y = uniform(rng) * 0.8;
+    const Vec3 ray_in_camera(ray_x, ray_y, 1.0);
     const Vec3 direction = (camera.R_world_from_camera * ray_in_camera).normalized();
     Vec2 pixel;
     if (!Project(camera, direction, &pixel) || pixel.x() < 2 || pixel.y() < 2 ||
@@ -187,20 +191,44 @@ TEST(SynthRenderTest, EveryPixelShowsItsGroundTruthDirection) {
     double lambda, yaw, pitch, roll, fov;
     int width, height;
   };
-  for (const Case& c : {Case{0.0, 0, 0, 0, 80, 640, 480}, Case{-0.25, 30, 8, -4, 80, 640, 480},
-                        Case{0.1, -120, -9, 3, 60, 400, 600}, Case{-0.1, 170, 50, 20, 90, 512, 384},
-                        Case{-0.2, 75, 10, 5, 80, 1024, 768}}) {
+  // The yaw 170 view crosses the longitude seam and sees the zenith, the pitch -75 one the nadir:
+  // near a pole a few pixels go wrong if the sampling does not follow the sphere there.
+  int views_of_a_pole = 0;
+  for (const Case& c :
+       {Case{0.0, 0, 0, 0, 80, 640, 480}, Case{-0.25, 30, 8, -4, 80, 640, 480},
+        Case{0.1, -120, -9, 3, 60, 400, 600}, Case{-0.1, 170, 50, 20, 90, 512, 384},
+        Case{-0.2, 75, 10, 5, 80, 1024, 768}, Case{0.0, -40, -75, 10, 80, 640, 480}}) {
+    SCOPED_TRACE("lambda " + std::to_string(c.lambda) + " yaw " + std::to_string(c.yaw) +
+                 " pitch " + std::to_string(c.pitch));
     const camera::Camera camera =
         Camera(c.width, c.height, c.fov, c.lambda, c.yaw, c.pitch, c.roll);
     const cv::Mat view = RenderView(pyramid, camera, RenderOptions());
     ASSERT_EQ(view.type(), CV_32FC3);
     ASSERT_EQ(view.cols, c.width);
     ASSERT_EQ(view.rows, c.height);
-    const PixelErrors errors =
-        DirectionErrors(view, io::GroundTruthImageFromCamera(camera, "v", "sidecar"), 2000, 11);
-    EXPECT_LT(errors.mean, 0.01) << "lambda " << c.lambda << " yaw " << c.yaw;
-    EXPECT_LT(errors.max, 0.05) << "lambda " << c.lambda << " yaw " << c.yaw;
+    const io::GroundTruthImage truth = io::GroundTruthImageFromCamera(camera, "v", "sidecar");
+    for (const Vec3& pole : {Vec3(0, -1, 0), Vec3(0, 1, 0)}) {
+      Vec2 pixel;
+      views_of_a_pole += Project(truth, pole, &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
+                         pixel.x() <= c.width - 1 && pixel.y() <= c.height - 1;
+    }
+    // Every pixel centre, so that no pixel escapes (random samples hit the few pixels around a
+    // pole only by luck).
+    double sum_px = 0, max_px = 0;
+    for (int y = 0; y < view.rows; ++y) {
+      for (int x = 0; x < view.cols; ++x) {
+        const Vec2 pixel(x, y);
+        const double error_px =
+            AngleDeg(DecodeDirection(view.at<cv::Vec3f>(y, x)), PixelDirection(truth, pixel)) *
+            kDeg * truth.focal_px;
+        sum_px += error_px;
+        max_px = std::max(max_px, error_px);
+      }
+    }
+    EXPECT_LT(sum_px / view.total(), 0.01);
+    EXPECT_LT(max_px, 0.05);
   }
+  EXPECT_EQ(views_of_a_pole, 2);
 }
 
 // Diagonal stripes of the given period [panorama px].
