@@ -3,9 +3,10 @@
 // scripts/eval/pairs.py. Per panorama, 80-degree views every --step-deg of yaw (the SUN360
 // protocol) and every pair of them that overlaps, cut out by tests/support/real_pairs.h with
 // distortion lambda, pitch, roll and gravity noise; per pair, EstimatePairGeometry with every
-// camera model, once through the gravity solvers and once through the non-gravity baselines. For
-// the distorted conditions the models without a distortion sample with their own minimal solver
-// and fit lambda in the least squares, as the paper's H6lambda polish does. One CSV row per
+// camera model, once through the gravity solvers and once through the non-gravity baselines, plus
+// the paper's other known-focal baseline H4 (the 4-point homography) beside H2. For the distorted
+// conditions the models without a distortion sample with their own minimal solver and fit lambda
+// in the least squares, as the paper's H6lambda polish does. One CSV row per
 // (pair, estimate): thread CPU and wall time of EstimatePairGeometry alone, median and mean
 // transfer error of the ground-truth inliers, focal, lambda and rotation error, success.
 //
@@ -98,6 +99,7 @@ struct Case {
   CameraModel camera;
   std::optional<CameraModel> minimal_camera;
   bool use_gravity;
+  plumb::robust::BaselineSolver baseline = plumb::robust::BaselineSolver::kByCamera;
 };
 
 CameraModel WithDistortion(CameraModel model) {
@@ -123,6 +125,11 @@ std::vector<Case> Cases(bool distorted) {
         cases.push_back({WithDistortion(model), model, gravity});
       else
         cases.push_back({model, std::nullopt, gravity});
+      if (!gravity && model == CameraModel::kCalibrated) {
+        Case h4 = cases.back();  // H4 on the same known-focal pair as H2 (and its + lambda LS).
+        h4.baseline = plumb::robust::BaselineSolver::kH4;
+        cases.push_back(h4);
+      }
     }
   }
   return cases;
@@ -216,6 +223,7 @@ std::string EvaluatePair(const plumb::testing::RealPair& pair, const std::string
     estimate.camera = c.camera;
     estimate.minimal_camera = c.minimal_camera;
     estimate.use_gravity = c.use_gravity;
+    estimate.baseline = c.baseline;
     estimate.ransac.threshold_px = options.threshold_px;
     estimate.ransac.confidence = options.confidence;
     estimate.ransac.seed = pair.spec.seed;

@@ -21,11 +21,12 @@
 namespace plumb::robust {
 
 PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraModel minimal_camera,
-                             bool use_gravity, const NeighbourGraph* graph)
+                             bool use_gravity, const NeighbourGraph* graph, BaselineSolver baseline)
     : data_(data),
       camera_(camera),
       minimal_camera_(minimal_camera),
       use_gravity_(use_gravity && data.has_gravity),
+      baseline_(baseline),
       graph_(graph),
       columns_(ToColumns(data.x1, data.x2)) {
   gravity_.R1_align = data.R1_align;
@@ -37,6 +38,7 @@ PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraMod
 }
 
 PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
+  if (baseline_ == BaselineSolver::kH4) return Baseline::kH4;
   switch (minimal_camera_) {
     case CameraModel::kCalibrated:
       return data_.known_focal1_px > 0 ? Baseline::kH2 : Baseline::kH4;

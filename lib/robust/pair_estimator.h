@@ -1,11 +1,12 @@
 // The estimator that EstimateRobust (lib/robust/ransac.h) runs on one image pair: gravity minimal
 // solvers chosen by the camera model, or when a pair has no gravity the baselines of issue 7
 // (calibrated: h2, focal: h2f, varying focal: h3f12, distortion: h5l, focal + distortion: h3lf,
-// varying: h6l12; h4 with focal extraction for a calibrated pair without a known focal), the
-// symmetric transfer error through the division model, and Levenberg-Marquardt refinement in the
-// model's own parameters: inside local optimisation the yaw (gravity fixed) or, without gravity,
-// a rotation, plus the unknown f's and lambdas; the final polish frees the whole rotation, since
-// a sidecar's gravity is good to about 0.1 degree, which is pixels at typical focals.
+// varying: h6l12; h4 with focal extraction for a calibrated pair without a known focal, or for
+// any pair when BaselineSolver::kH4 asks for the paper's H4 row), the symmetric transfer error
+// through the division model, and Levenberg-Marquardt refinement in the model's own parameters:
+// inside local optimisation the yaw (gravity fixed) or, without gravity, a rotation, plus the
+// unknown f's and lambdas; the final polish frees the whole rotation, since a sidecar's gravity is
+// good to about 0.1 degree, which is pixels at typical focals.
 #pragma once
 
 #include <vector>
@@ -28,6 +29,14 @@ struct PairData {
   double known_focal2_px = 0;  // 0: same as image 1.
 };
 
+// The minimal solver of the non-gravity path.
+enum class BaselineSolver {
+  kByCamera,  // The minimal camera model's own baseline (above).
+  // The 4-point homography (normalised DLT) whatever the camera model, with the known focals or
+  // those extracted from it: the paper's H4, its known-focal baseline beside H2.
+  kH4,
+};
+
 class PairEstimator {
  public:
   using Model = PairModel;
@@ -35,8 +44,10 @@ class PairEstimator {
   // data and graph must outlive the estimator; graph may be nullptr. The minimal solver follows
   // minimal_camera, the least squares follow camera (e.g. 1-point H1f(G) samples refined with a
   // distortion, as the paper's real-data experiments do with a non-minimal distortion fit).
+  // baseline picks the minimal solver when the non-gravity path runs.
   PairEstimator(const PairData& data, CameraModel camera, CameraModel minimal_camera,
-                bool use_gravity, const NeighbourGraph* graph);
+                bool use_gravity, const NeighbourGraph* graph,
+                BaselineSolver baseline = BaselineSolver::kByCamera);
 
   int NumData() const { return static_cast<int>(data_.x1.size()); }
   int SampleSize() const;
@@ -73,6 +84,7 @@ class PairEstimator {
   CameraModel camera_;
   CameraModel minimal_camera_;
   bool use_gravity_;
+  BaselineSolver baseline_;
   const NeighbourGraph* graph_;
   GravityPair gravity_;
   MatchColumns columns_;

@@ -22,9 +22,17 @@ PairGeometry EstimatePairGeometry(const PairData& data, const PairOptions& optio
   if (graph_cut) graph = BuildNeighbourGraph(data.x1, data.x2, options.neighbourhood_radius_px);
   out.neighbourhood_s = std::chrono::duration<double>(Clock::now() - start).count();
 
-  const PairEstimator estimator(data, options.camera,
-                                options.minimal_camera.value_or(options.camera),
-                                options.use_gravity, graph_cut ? &graph : nullptr);
+  // A calibrated pair without a known focal has it as an unknown after all (h4 extracts one from
+  // each sample's homography): the least squares must refine it, or the result keeps the best
+  // sample's focal (0.5 % off at the median, 3 % at worst, on 0.5 px noise) and a rotation fitted
+  // to it.
+  const CameraModel camera =
+      options.camera == CameraModel::kCalibrated && !(data.known_focal1_px > 0)
+          ? CameraModel::kFocal
+          : options.camera;
+  const PairEstimator estimator(data, camera, options.minimal_camera.value_or(options.camera),
+                                options.use_gravity, graph_cut ? &graph : nullptr,
+                                options.baseline);
   out.used_gravity = estimator.UsesGravity();
   out.solver = estimator.SolverName();
   const RansacResult<PairModel> result = EstimateRobust(estimator, options.ransac);

@@ -17,6 +17,8 @@ struct PairOptions {
   // kFocalDistortion fit: one-point samples, distortion from the refinement).
   std::optional<CameraModel> minimal_camera;
   bool use_gravity = true;  // Gravity solvers when both images have gravity.
+  // The non-gravity path's minimal solver (use_gravity false, or a pair without gravity).
+  BaselineSolver baseline = BaselineSolver::kByCamera;
   RansacOptions ransac;
   double neighbourhood_radius_px = 20.0;  // GC-RANSAC's neighbourhood in (x1, x2) [px].
   // The inliers' spread about their centroid in image 1 must exceed this many thresholds; below

@@ -151,20 +151,24 @@ class Row:
 
 
 def group(rows):
-    """Rows of one condition by (gravity, sampling model)."""
+    """Rows of one condition by (gravity, sampling model, minimal solver): H2 and H4 share a model."""
     groups = {}
     for r in rows:
-        key = (r["gravity"] == "1", r["minimal_camera"] or r["camera"])
+        key = (r["gravity"] == "1", r["minimal_camera"] or r["camera"], r["solver"])
         groups.setdefault(key, []).append(r)
     return {key: Row(value) for key, value in groups.items()}
 
 
-def ordered_keys(models):
-    keys = []
-    for gravity in (True, False):
-        for model in models:
-            keys.append((gravity, model))
-    return keys
+def ordered_keys(keys, models):
+    """The keys of these sampling models: gravity first, then by model, then the paper's order."""
+    solvers = list(PAPER_NAME)
+
+    def order(key):
+        gravity, model, solver = key
+        rank = solvers.index(solver) if solver in solvers else len(solvers)
+        return (not gravity, models.index(model), rank, solver)
+
+    return sorted({k for k in keys if k[1] in models}, key=order)
 
 
 def median(values):
@@ -201,6 +205,9 @@ def write_table(path, conditions, meta):
         "baselines (non-gravity path) none. Under distortion the solvers without λ sample with "
         "their own model and λ is fitted by the least squares (\"+ λ LS\"), as the paper's "
         "H6λ polish does. "
+        "H4 (the 4-point homography, beside H2 on the same known-focal pairs) is scored as the "
+        "rotation nearest to each sample's homography at the known focal, since our pair model is "
+        "a rotation; under distortion few samples then keep a consensus, hence its iterations. "
         "t: thread CPU time of the estimate alone [ms], average and median over pairs. "
         "ε_r: median over pairs of the median transfer error of the ground-truth inliers [px]. "
         "ε_f: median over pairs of the relative focal error [%] (unknown-focal models). "
@@ -220,7 +227,8 @@ def write_table(path, conditions, meta):
         out("")
         out(header)
         out(rule)
-        for key in ordered_keys(models):
+        all_keys = [k for rows in conditions.values() for k in rows]
+        for key in ordered_keys(all_keys, models):
             present = [conditions[lam].get(key) for lam in conditions]
             if not any(present):
                 continue
@@ -268,10 +276,8 @@ def write_table(path, conditions, meta):
         names = {}
         for r in rows.values():
             names[r.name()] = names.get(r.name(), 0) + 1
-        for key in ordered_keys(KNOWN_FOCAL + UNKNOWN_FOCAL):
-            row = rows.get(key)
-            if row is None:
-                continue
+        for key in ordered_keys(rows, KNOWN_FOCAL + UNKNOWN_FOCAL):
+            row = rows[key]
             out("| %s | %s | %s%s | %d | %s | %s | %s | %s | %s | %s | %.0f %% |" % (
                 label(row, names), "yes" if row.gravity else "no", row.camera,
                 " (%s)" % row.minimal if row.minimal else "", row.pairs,
@@ -292,12 +298,17 @@ def plot_cdfs(path, lam, rows):
         names[r.name()] = names.get(r.name(), 0) + 1
     colours = plt.get_cmap("tab10")
     models = KNOWN_FOCAL + UNKNOWN_FOCAL
-    for key in ordered_keys(models):
-        row = rows.get(key)
-        if row is None:
-            continue
-        # One colour per sampling model: a gravity solver and its baseline side by side.
-        style = dict(color=colours(models.index(key[1])), linestyle="-" if row.gravity else "--",
+    baselines = set()  # Sampling models whose first baseline is drawn.
+    for key in ordered_keys(rows, models):
+        row = rows[key]
+        # One colour per sampling model: a gravity solver and its baseline side by side, a second
+        # baseline of the model (H4 beside H2) dotted.
+        if row.gravity:
+            linestyle = "-"
+        else:
+            linestyle = ":" if key[1] in baselines else "--"
+            baselines.add(key[1])
+        style = dict(color=colours(models.index(key[1])), linestyle=linestyle,
                      linewidth=1.8 if row.gravity else 1.3, label=label(row, names))
         for axis, values, scale in ((axes[0], row.cpu_ms / 1e3, 1), (axes[1], row.error_px, 1),
                                     (axes[2], row.focal_rel, 100)):
@@ -321,7 +332,8 @@ def plot_cdfs(path, lam, rows):
         axis.grid(alpha=0.3)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
-    fig.suptitle("%s pairs (%d per solver); solid: gravity solvers, dashed: baselines"
+    fig.suptitle("%s pairs (%d per solver); solid: gravity solvers, dashed: baselines, "
+                 "dotted: H4 beside H2"
                  % (condition_name(lam), max(r.pairs for r in rows.values())))
     fig.tight_layout(rect=(0, 0, 0.86, 1))
     fig.savefig(path, dpi=110)
@@ -331,7 +343,7 @@ def plot_cdfs(path, lam, rows):
 def check(conditions):
     """The sane bounds on H1f(G), undistorted; returns the problems."""
     rows = conditions.get(0.0)
-    row = rows.get((True, "focal")) if rows else None
+    row = rows.get((True, "focal", "h1f_gravity")) if rows else None
     if row is None:
         return ["no H1f(G) rows on undistorted pairs"]
     problems = []

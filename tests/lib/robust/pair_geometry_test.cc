@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <random>
 
+#include "tests/support/pair_data.h"
 #include "tests/support/synthetic.h"
 
 namespace plumb::robust {
@@ -20,17 +21,10 @@ using testing::SyntheticPairOptions;
 // Inliers of a synthetic pair with 0.5 px noise, plus uniform outliers, shuffled; PROSAC order
 // is random (no quality information).
 PairData MakeData(const SyntheticPair& pair, double outlier_fraction, std::mt19937_64& rng) {
-  PairData data;
   const int inliers = static_cast<int>(pair.x1.size());
   const int outliers =
       static_cast<int>(std::round(inliers * outlier_fraction / (1.0 - outlier_fraction)));
-  std::uniform_real_distribution<double> x(-800, 800), y(-600, 600);
-  data.x1 = pair.x1;
-  data.x2 = pair.x2;
-  for (int k = 0; k < outliers; ++k) {
-    data.x1.emplace_back(x(rng), y(rng));
-    data.x2.emplace_back(x(rng), y(rng));
-  }
+  const PairData data = testing::PairDataWithOutliers(pair, outliers, rng);
   std::vector<int> order(data.x1.size());
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), rng);
@@ -39,12 +33,6 @@ PairData MakeData(const SyntheticPair& pair, double outlier_fraction, std::mt199
     shuffled.x1[k] = data.x1[order[k]];
     shuffled.x2[k] = data.x2[order[k]];
   }
-  shuffled.scales = {pair.prior.distortion_scale_px, pair.prior.distortion_scale_px};
-  shuffled.has_gravity = true;
-  shuffled.R1_align = pair.prior.R1_align;
-  shuffled.R2_align = pair.prior.R2_align;
-  shuffled.known_focal1_px = pair.f1;
-  shuffled.known_focal2_px = pair.f2;
   return shuffled;
 }
 
@@ -176,19 +164,28 @@ TEST(PairGeometryTest, NonGravityBaselinesRecoverRotationAndFocalAtFiftyPercentO
 }
 
 TEST(PairGeometryTest, CalibratedWithoutAKnownFocalFallsBackToTheHomography) {
+  // Twenty pairs, not one: the focal of the best 4-point sample's homography is 0.5 % off at the
+  // median and up to 3 % (rotation up to 0.75 deg) on this noise, so one draw passes a loose bound
+  // by luck. Refined on the inliers, 200 draws stay within 0.13 % and 0.031 deg; the bounds leave
+  // a factor of 3 to 4.
   std::mt19937_64 rng(14);
-  const SyntheticPair pair = MakeSyntheticPair(SceneOptions(), rng);
-  PairData data = MakeData(pair, 0.3, rng);
-  data.known_focal1_px = data.known_focal2_px = 0;
-  PairOptions options;
-  options.camera = CameraModel::kCalibrated;
-  options.use_gravity = false;
-  const PairGeometry g = EstimatePairGeometry(data, options);
-  ASSERT_TRUE(g.success) << g.failure;
-  EXPECT_EQ(g.solver, "h4");
-  EXPECT_FALSE(g.used_gravity);
-  EXPECT_LT(RotationErrorDeg(g.model.R_2_from_1, pair.R_2_from_1), 0.5);
-  EXPECT_NEAR(g.model.f1, pair.f1, 0.02 * pair.f1);  // Extracted from H, not refined.
+  for (int t = 0; t < 20; ++t) {
+    SCOPED_TRACE(t);
+    const SyntheticPair pair = MakeSyntheticPair(SceneOptions(), rng);
+    PairData data = MakeData(pair, 0.3, rng);
+    data.known_focal1_px = data.known_focal2_px = 0;
+    PairOptions options;
+    options.camera = CameraModel::kCalibrated;
+    options.use_gravity = false;
+    options.ransac.seed = t;
+    const PairGeometry g = EstimatePairGeometry(data, options);
+    ASSERT_TRUE(g.success) << g.failure;
+    EXPECT_EQ(g.solver, "h4");
+    EXPECT_FALSE(g.used_gravity);
+    EXPECT_LT(RotationErrorDeg(g.model.R_2_from_1, pair.R_2_from_1), 0.1);
+    EXPECT_NEAR(g.model.f1, pair.f1, 0.005 * pair.f1);
+    EXPECT_EQ(g.model.f2, g.model.f1);
+  }
 }
 
 TEST(PairGeometryTest, TooFewMatchesFailWithAReason) {
