@@ -10,6 +10,19 @@ set(PLUMB_TEST_BASE_SOURCES
 list(TRANSFORM PLUMB_TEST_BASE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 add_library(plumb_test_base STATIC ${PLUMB_TEST_BASE_SOURCES})
 target_link_libraries(plumb_test_base PUBLIC plumb_io GTest::gtest)
+
+# In Release the tests' own code is compiled at -O1: it checks rather than computes, and at -O3
+# compiling it took a fifth of CI's Release build; the libraries under test, the support libraries and the
+# benchmarks keep the build type's flags. The headers nearly every test includes are precompiled
+# once, in plumb_test_base (GCC only: clang refuses a header precompiled under other macro
+# definitions, and the sanitizer build is clang's).
+set(PLUMB_TEST_OPTIMISATION $<$<CONFIG:Release>:-O1>)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(PLUMB_TEST_PCH ON)
+  target_compile_options(plumb_test_base PRIVATE ${PLUMB_TEST_OPTIMISATION})
+  target_precompile_headers(plumb_test_base PRIVATE <gtest/gtest.h> <Eigen/Dense>
+                            <opencv2/core.hpp> <filesystem> <random> <string> <vector>)
+endif()
 file(GLOB PLUMB_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
 list(REMOVE_ITEM PLUMB_TEST_SUPPORT_SOURCES ${PLUMB_TEST_BASE_SOURCES})
 add_library(plumb_test_support STATIC ${PLUMB_TEST_SUPPORT_SOURCES})
@@ -28,6 +41,10 @@ add_custom_target(plumb_fast_tests)
 foreach(source ${PLUMB_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${PLUMB_TEST_OPTIMISATION})
+  if(PLUMB_TEST_PCH)
+    target_precompile_headers(${name} REUSE_FROM plumb_test_base)
+  endif()
   file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${source})
   get_filename_component(folder ${relative} DIRECTORY)
   if(folder IN_LIST PLUMB_FAST_TEST_DIRS)
