@@ -59,9 +59,10 @@ SyntheticPairOptions RandomFocals(SyntheticPairOptions o, bool common, std::mt19
 
 Mat3 RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
-      .normalized()
-      .toRotationMatrix();
+  // Last argument first, as GCC drew them when the bounds were set
+  // (tests/support/random_vectors.h).
+  const double z = normal(rng), y = normal(rng), x = normal(rng), w = normal(rng);
+  return Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
 }
 
 Mat3 Intrinsics(double f) { return Vec3(f, f, 1.0).asDiagonal(); }

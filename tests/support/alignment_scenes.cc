@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "solvers/gravity.h"
+#include "tests/support/random_vectors.h"
 #include "tests/support/synthetic.h"
 
 namespace plumb::testing {
@@ -16,7 +17,7 @@ double Deg(double rad) { return rad * 180.0 / M_PI; }
 // A random rotation of Gaussian angle (sigma_deg) about a random axis.
 Mat3 RandomSmallRotation(double sigma_deg, std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 axis = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+  const Vec3 axis = DrawVec3(normal, normal, normal, rng).normalized();
   return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis).toRotationMatrix();
 }
 
@@ -24,7 +25,7 @@ Mat3 RandomSmallRotation(double sigma_deg, std::mt19937_64& rng) {
 Vec3 PerturbDirection(const Vec3& g, double sigma_deg, std::mt19937_64& rng) {
   if (sigma_deg <= 0) return g;
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 axis = g.cross(Vec3(normal(rng), normal(rng), normal(rng))).normalized();
+  const Vec3 axis = g.cross(DrawVec3(normal, normal, normal, rng)).normalized();
   return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis) * g;
 }
 
@@ -63,14 +64,14 @@ alignment::VerifiedPair MakeScenePair(const AlignmentScene& scene, int a, int b,
   for (int attempt = 0; attempt < 200 * options.points_per_pair &&
                         static_cast<int>(pair.inliers_a_px.size()) < options.points_per_pair;
        ++attempt) {
-    const Vec2 xa(ux(rng), uy(rng));
+    const Vec2 xa = DrawVec2(ux, uy, rng);
     Vec2 xb;
     if (!camera::PixelFromRayInCamera(cb, R_b_from_a * camera::RayInCameraFromPixel(ca, xa), &xb) ||
         !InImage(cb, xb))
       continue;
-    if (unit(rng) < options.outlier_fraction) xb = Vec2(vx(rng), vy(rng));
-    pair.inliers_a_px.push_back(xa + Vec2(noise(rng), noise(rng)));
-    pair.inliers_b_px.push_back(xb + Vec2(noise(rng), noise(rng)));
+    if (unit(rng) < options.outlier_fraction) xb = DrawVec2(vx, vy, rng);
+    pair.inliers_a_px.push_back(xa + DrawVec2(noise, noise, rng));
+    pair.inliers_b_px.push_back(xb + DrawVec2(noise, noise, rng));
   }
   if (static_cast<int>(pair.inliers_a_px.size()) < options.min_points) {
     pair.inliers_a_px.clear();
@@ -181,7 +182,7 @@ PanoramaErrors EvaluatePanorama(const AlignmentScene& scene,
     const camera::Camera& eb = panorama.cameras[b];
     std::uniform_real_distribution<double> ux(0, ta.width - 1), uy(0, ta.height - 1);
     for (int k = 0, found = 0; k < 2000 && found < 20; ++k) {
-      const Vec2 xa(ux(rng), uy(rng));
+      const Vec2 xa = DrawVec2(ux, uy, rng);
       Vec2 xb_true, xb_est;
       const Vec3 world = ta.R_world_from_camera * camera::RayInCameraFromPixel(ta, xa);
       if (!camera::PixelFromRayInCamera(tb, tb.R_world_from_camera.transpose() * world, &xb_true) ||

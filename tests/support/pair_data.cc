@@ -1,5 +1,7 @@
 #include "tests/support/pair_data.h"
 
+#include "tests/support/random_vectors.h"
+
 namespace plumb::testing {
 
 robust::PairData PairDataWithOutliers(const SyntheticPair& pair, int outliers,
@@ -9,8 +11,8 @@ robust::PairData PairDataWithOutliers(const SyntheticPair& pair, int outliers,
   data.x2 = pair.x2;
   std::uniform_real_distribution<double> x(-800, 800), y(-600, 600);
   for (int k = 0; k < outliers; ++k) {
-    data.x1.emplace_back(x(rng), y(rng));
-    data.x2.emplace_back(x(rng), y(rng));
+    data.x1.push_back(DrawVec2(x, y, rng));
+    data.x2.push_back(DrawVec2(x, y, rng));
   }
   data.scales = {pair.prior.distortion_scale_px, pair.prior.distortion_scale_px};
   data.has_gravity = true;

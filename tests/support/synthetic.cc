@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "solvers/gravity.h"
+#include "tests/support/random_vectors.h"
 
 namespace plumb::testing {
 namespace {
@@ -38,7 +39,7 @@ Mat3 AlignmentOf(const Vec3& gravity, AlignmentKind kind, double random_yaw) {
 Vec3 PerturbDirection(const Vec3& g, double sigma_deg, std::mt19937_64& rng) {
   if (sigma_deg <= 0) return g;
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 random(normal(rng), normal(rng), normal(rng));
+  const Vec3 random = DrawVec3(normal, normal, normal, rng);
   const Vec3 axis = g.cross(random).normalized();
   return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis) * g;
 }
@@ -106,7 +107,7 @@ SyntheticPair MakeSyntheticPair(const SyntheticPairOptions& o, std::mt19937_64& 
   const double S = g.distortion_scale_px;
   for (int attempt = 0;
        attempt < 100 * o.num_points && static_cast<int>(pair.x1.size()) < o.num_points; ++attempt) {
-    const Vec3 X1(box_xy(rng), box_xy(rng), box_z(rng));
+    const Vec3 X1 = DrawVec3(box_xy, box_xy, box_z, rng);
     const Vec3 X2 = pair.R_2_from_1 * X1;
     // In front of camera 2 and within 45 degrees of its axis in x and y, as box points are
     // within 37 degrees of camera 1's.
@@ -116,8 +117,8 @@ SyntheticPair MakeSyntheticPair(const SyntheticPairOptions& o, std::mt19937_64& 
     Vec2 d1 = Distort(u1, o.lambda1, S), d2 = Distort(u2, o.lambda2, S);
     if (!d1.allFinite() || !d2.allFinite()) continue;
     if (o.pixel_noise_px > 0) {
-      d1 += Vec2(noise(rng), noise(rng));
-      d2 += Vec2(noise(rng), noise(rng));
+      d1 += DrawVec2(noise, noise, rng);
+      d2 += DrawVec2(noise, noise, rng);
     }
     pair.x1.push_back(d1);
     pair.x2.push_back(d2);

@@ -7,6 +7,7 @@
 
 #include "lib/synth/synth.h"
 #include "solvers/gravity.h"
+#include "tests/support/random_vectors.h"
 
 namespace plumb::compose {
 namespace {
@@ -15,11 +16,6 @@ constexpr double kPi = M_PI;
 constexpr double kDeg = M_PI / 180.0;
 constexpr Projection kAll[] = {Projection::kEquirectangular, Projection::kCylindrical,
                                Projection::kRectilinear, Projection::kStereographic};
-
-Vec3 RandomDirection(std::mt19937_64& rng) {
-  std::normal_distribution<double> normal(0, 1);
-  return Vec3(normal(rng), normal(rng), normal(rng)).normalized();
-}
 
 camera::Camera View(double yaw_deg, double pitch_deg, double roll_deg, double fov_deg = 80,
                     int width = 1024, int height = 768, double lambda = 0) {
@@ -90,7 +86,9 @@ TEST(CanvasTest, MappingsInvertEachOther) {
     canvas.plane_origin = Vec2(-1.3, -0.9);
     canvas.centre_yaw_rad = 0.7;
     for (int i = 0; i < 1000; ++i) {
-      const Vec2 pixel(uniform(rng) * canvas.width - 0.5, uniform(rng) * canvas.height - 0.5);
+      const Vec2 pixel =
+          testing::DrawVec2(uniform, uniform, rng).cwiseProduct(Vec2(canvas.width, canvas.height)) -
+          Vec2(0.5, 0.5);
       const Vec3 ray = WorldRayFromCanvasPixel(canvas, pixel);
       EXPECT_NEAR(ray.norm(), 1.0, 1e-12);
       Vec2 back;
@@ -99,7 +97,7 @@ TEST(CanvasTest, MappingsInvertEachOther) {
     }
     int tested = 0;
     for (int i = 0; i < 1000; ++i) {
-      const Vec3 ray = RandomDirection(rng);
+      const Vec3 ray = testing::RandomUnitVector(rng);
       Vec2 pixel;
       if (!CanvasPixelFromWorldRay(canvas, ray, &pixel)) continue;
       if ((pixel / canvas.pixels_per_radian + canvas.plane_origin).norm() > 20) continue;
@@ -132,13 +130,14 @@ TEST(CanvasTest, FullSphereCanvasIsTheSynthGrid) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> uniform(0, 1);
   for (int i = 0; i < 1000; ++i) {
-    const Vec3 ray = RandomDirection(rng);
+    const Vec3 ray = testing::RandomUnitVector(rng);
     Vec2 pixel;
     ASSERT_TRUE(CanvasPixelFromWorldRay(canvas, ray, &pixel));
     EXPECT_LT((pixel - EquirectFromDirection(ray, w, h)).norm(), 1e-9);
     EXPECT_GT(pixel.x(), -0.5);
     EXPECT_LE(pixel.x(), w - 0.5);
-    const Vec2 uv(uniform(rng) * w - 0.5, uniform(rng) * h - 0.5);
+    const Vec2 uv =
+        testing::DrawVec2(uniform, uniform, rng).cwiseProduct(Vec2(w, h)) - Vec2(0.5, 0.5);
     EXPECT_LT((WorldRayFromCanvasPixel(canvas, uv) - DirectionFromEquirect(uv, w, h)).norm(),
               1e-12);
   }
@@ -168,7 +167,7 @@ TEST(CanvasTest, RingIsAFull360EquirectangularOnTheSourceGrid) {
   EXPECT_GT(first_row, 100);
   std::mt19937_64 rng(5);
   for (int i = 0; i < 200; ++i) {
-    const Vec3 ray = RandomDirection(rng);
+    const Vec3 ray = testing::RandomUnitVector(rng);
     Vec2 pixel;
     ASSERT_TRUE(CanvasPixelFromWorldRay(canvas, ray, &pixel));
     EXPECT_LT(
@@ -288,7 +287,7 @@ TEST(CanvasTest, ScaledCanvasFollowsTheResizeConvention) {
     EXPECT_EQ(scaled.full_360, canvas.full_360);
     std::mt19937_64 rng(9);
     for (int i = 0; i < 200; ++i) {
-      const Vec3 ray = RandomDirection(rng);
+      const Vec3 ray = testing::RandomUnitVector(rng);
       Vec2 p, q;
       if (!CanvasPixelFromWorldRay(canvas, ray, &p)) continue;
       ASSERT_TRUE(CanvasPixelFromWorldRay(scaled, ray, &q));

@@ -5,17 +5,14 @@
 #include <cmath>
 #include <random>
 
+#include "tests/support/random_vectors.h"
+
 namespace plumb::compose {
 namespace {
 
 constexpr double kPi = M_PI;
 constexpr Projection kAll[] = {Projection::kEquirectangular, Projection::kCylindrical,
                                Projection::kRectilinear, Projection::kStereographic};
-
-Vec3 RandomDirection(std::mt19937_64& rng) {
-  std::normal_distribution<double> normal(0, 1);
-  return Vec3(normal(rng), normal(rng), normal(rng)).normalized();
-}
 
 TEST(ProjectionTest, NamesRoundTrip) {
   EXPECT_STREQ(ProjectionName(Projection::kEquirectangular), "equirectangular");
@@ -69,7 +66,7 @@ TEST(ProjectionTest, PlaneAndDirectionInvertEachOther) {
   for (Projection p : kAll) {
     int tested = 0;
     for (int i = 0; i < 2000; ++i) {
-      const Vec3 d = RandomDirection(rng);
+      const Vec3 d = testing::RandomUnitVector(rng);
       Vec2 plane;
       if (!PlaneFromDirection(p, d, &plane)) continue;
       if (plane.norm() > 50) continue;  // Far out on the plane the direction is ill-conditioned.
@@ -98,7 +95,7 @@ TEST(ProjectionTest, EquirectFollowsTheSynthConvention) {
   // The formulas of the header, written out independently.
   std::mt19937_64 rng(5);
   for (int i = 0; i < 500; ++i) {
-    const Vec3 d = RandomDirection(rng);
+    const Vec3 d = testing::RandomUnitVector(rng);
     const double lon = std::atan2(d.x(), d.z()), lat = std::asin(-d.y());
     const Vec2 expected((lon + kPi) / (2 * kPi) * w - 0.5, (kPi / 2 - lat) / kPi * h - 0.5);
     EXPECT_LT((EquirectFromDirection(d * 7.0, w, h) - expected).norm(), 1e-9);

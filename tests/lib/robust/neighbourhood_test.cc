@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/random_vectors.h"
+
 namespace plumb::robust {
 namespace {
 
@@ -23,12 +25,12 @@ Correspondences RandomCorrespondences(int n, double width, double height, double
   std::normal_distribution<double> noise(0, 2);
   Correspondences c;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p(ux(rng), uy(rng));
+    const Eigen::Vector2d p = testing::DrawVec2(ux, uy, rng);
     const double w = 1 + 1e-4 * p.x() - 5e-5 * p.y();
     Eigen::Vector2d q((0.95 * p.x() + 0.05 * p.y() + 30) / w, (-0.03 * p.x() + p.y() - 12) / w);
-    if (u01(rng) < outlier_ratio) q = Eigen::Vector2d(ux(rng), uy(rng));
+    if (u01(rng) < outlier_ratio) q = testing::DrawVec2(ux, uy, rng);
     c.x1.push_back(p);
-    c.x2.push_back(q + Eigen::Vector2d(noise(rng), noise(rng)));
+    c.x2.push_back(q + testing::DrawVec2(noise, noise, rng));
   }
   return c;
 }
@@ -103,8 +105,8 @@ TEST(NeighbourGraph, MatchesBruteForceOnClustersDuplicatesAndNegativeCoordinates
   for (int i = 0; i < 400; ++i) {
     const Eigen::Vector2d centre =
         (i % 2 == 0) ? Eigen::Vector2d(-100, -37) : Eigen::Vector2d(3, 4);
-    c.x1.push_back(centre + Eigen::Vector2d(cluster(rng), cluster(rng)));
-    c.x2.push_back(c.x1.back() + Eigen::Vector2d(cluster(rng), cluster(rng)));
+    c.x1.push_back(centre + testing::DrawVec2(cluster, cluster, rng));
+    c.x2.push_back(c.x1.back() + testing::DrawVec2(cluster, cluster, rng));
   }
   // Exact duplicates and points on cell boundaries (multiples of the radius).
   for (int i = 0; i < 20; ++i) {
@@ -167,9 +169,8 @@ TEST(NeighbourGraph, CapKeepsMutualNearestNeighbours) {
   std::normal_distribution<double> cluster(0, 8);
   Correspondences c;
   for (int i = 0; i < 600; ++i) {
-    c.x1.push_back(Eigen::Vector2d(cluster(rng), cluster(rng)) +
-                   Eigen::Vector2d(50.0 * (i % 3), 0));
-    c.x2.push_back(c.x1.back() + Eigen::Vector2d(cluster(rng), cluster(rng)));
+    c.x1.push_back(testing::DrawVec2(cluster, cluster, rng) + Eigen::Vector2d(50.0 * (i % 3), 0));
+    c.x2.push_back(c.x1.back() + testing::DrawVec2(cluster, cluster, rng));
   }
   const double radius = 12.0;
   const auto full = BruteForce(c, radius);

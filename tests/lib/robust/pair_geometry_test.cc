@@ -7,6 +7,7 @@
 #include <random>
 
 #include "tests/support/pair_data.h"
+#include "tests/support/random_vectors.h"
 #include "tests/support/synthetic.h"
 
 namespace plumb::robust {
@@ -222,8 +223,8 @@ TEST(PairGeometryTest, PureOutliersFindNoConsensusOrAFewChanceInliers) {
   std::uniform_real_distribution<double> x(-800, 800), y(-600, 600);
   PairData data;
   for (int k = 0; k < 300; ++k) {
-    data.x1.emplace_back(x(rng), y(rng));
-    data.x2.emplace_back(x(rng), y(rng));
+    data.x1.push_back(testing::DrawVec2(x, y, rng));
+    data.x2.push_back(testing::DrawVec2(x, y, rng));
   }
   data.scales = {800, 800};
   PairOptions options;

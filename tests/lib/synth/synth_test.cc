@@ -17,6 +17,7 @@
 #include "lib/io/image.h"
 #include "lib/io/sidecar.h"
 #include "solvers/gravity.h"
+#include "tests/support/random_vectors.h"
 
 namespace plumb::synth {
 namespace {
@@ -149,7 +150,8 @@ TEST(SynthEquirectTest, MappingFollowsTheDocumentedConvention) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> uniform(0, 1);
   for (int i = 0; i < 100; ++i) {
-    const Vec2 uv(uniform(rng) * w - 0.5, uniform(rng) * h - 0.5);
+    const Vec2 uv =
+        testing::DrawVec2(uniform, uniform, rng).cwiseProduct(Vec2(w, h)) - Vec2(0.5, 0.5);
     const Vec3 d = compose::DirectionFromEquirect(uv, w, h);
     EXPECT_LT((d - EquirectDirection(uv.x(), uv.y(), w, h)).norm(), 1e-12);
     EXPECT_LT((compose::EquirectFromDirection(d, w, h) - uv).norm(), 1e-8);
