@@ -20,6 +20,7 @@ transfer error of the control points the tool exports (plumb's and Hugin's .pto)
 Writes OUT/peers.md and OUT/peers_contact.png; WORK/peers.json holds the numbers.
 """
 import argparse
+import functools
 import io
 import itertools
 import json
@@ -437,9 +438,27 @@ def limit_memory():
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
 
 
+@functools.lru_cache(maxsize=None)
+def sanitized(program):
+    """Whether program was built with AddressSanitizer (the sanitizer build's plumb and
+    opencv_stitch): it reserves terabytes of address space for its shadow memory, so an address
+    space limit stops it at start; its own RSS limit bounds it instead."""
+    try:
+        with open(shutil.which(program) or program, "rb") as f:
+            return b"__asan_init" in f.read()
+    except OSError:
+        return False
+
+
 def timed(cmd, log, timeout, cwd=None):
     """Runs cmd under /usr/bin/time; returns (exit code, wall s, CPU s, peak RSS MB)."""
     tfile = log + ".time"
+    env, limit = None, limit_memory
+    if sanitized(cmd[0]):
+        env = dict(os.environ)
+        env["ASAN_OPTIONS"] = (env.get("ASAN_OPTIONS", "") +
+                               ":hard_rss_limit_mb=%d" % (MEMORY_LIMIT_BYTES >> 20))
+        limit = None
     start = time.monotonic()
     try:
         with open(log, "a") as out:
@@ -447,8 +466,8 @@ def timed(cmd, log, timeout, cwd=None):
             out.flush()
             rc = subprocess.run(["/usr/bin/time", "-f", "%e %U %S %M", "-o", tfile] + cmd,
                                 stdout=out,
-                                stderr=subprocess.STDOUT, timeout=timeout, cwd=cwd,
-                                preexec_fn=limit_memory).returncode
+                                stderr=subprocess.STDOUT, timeout=timeout, cwd=cwd, env=env,
+                                preexec_fn=limit).returncode
     except subprocess.TimeoutExpired:
         return "timeout", time.monotonic() - start, None, None
     try:
