@@ -21,14 +21,6 @@ Mat3 RandomSmallRotation(double sigma_deg, std::mt19937_64& rng) {
   return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis).toRotationMatrix();
 }
 
-// g tilted by a Gaussian angle about a random axis perpendicular to it.
-Vec3 PerturbDirection(const Vec3& g, double sigma_deg, std::mt19937_64& rng) {
-  if (sigma_deg <= 0) return g;
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 axis = g.cross(DrawVec3(normal, normal, normal, rng)).normalized();
-  return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis) * g;
-}
-
 bool InImage(const camera::Camera& c, const Vec2& p) {
   return p.x() >= 0 && p.y() >= 0 && p.x() <= c.width - 1 && p.y() <= c.height - 1;
 }

@@ -5,6 +5,7 @@
 // bounds were set.
 #pragma once
 
+#include <cmath>
 #include <random>
 
 #include "solvers/types.h"
@@ -28,6 +29,14 @@ Vec3 DrawVec3(DistX& x, DistY& y, DistZ& z, Rng& rng) {
 inline Vec3 RandomUnitVector(std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   return DrawVec3(normal, normal, normal, rng).normalized();
+}
+
+// g tilted by a Gaussian angle (sigma_deg) about a random axis perpendicular to it.
+inline Vec3 PerturbDirection(const Vec3& g, double sigma_deg, std::mt19937_64& rng) {
+  if (sigma_deg <= 0) return g;
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Vec3 axis = g.cross(DrawVec3(normal, normal, normal, rng)).normalized();
+  return Eigen::AngleAxisd(sigma_deg * M_PI / 180.0 * normal(rng), axis) * g;
 }
 
 }  // namespace plumb::testing

@@ -36,14 +36,6 @@ Mat3 AlignmentOf(const Vec3& gravity, AlignmentKind kind, double random_yaw) {
   return Mat3::Identity();
 }
 
-Vec3 PerturbDirection(const Vec3& g, double sigma_deg, std::mt19937_64& rng) {
-  if (sigma_deg <= 0) return g;
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 random = DrawVec3(normal, normal, normal, rng);
-  const Vec3 axis = g.cross(random).normalized();
-  return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis) * g;
-}
-
 }  // namespace
 
 Vec2 Distort(const Vec2& undistorted_px, double lambda, double scale_px) {
