@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
@@ -70,10 +71,18 @@ std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error)
   }
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep colour unpremultiplied; alpha is dropped.
-  auto in = OIIO::ImageInput::open(path.string(), &config);
-  if (!in) {
-    *error = path.string() + ": cannot read as an image (" + OiioError(nullptr) + ")";
-    return nullptr;
+  std::unique_ptr<OIIO::ImageInput> in;
+  {
+    // OpenImageIO 2.4 fills a table the first time a process decodes an ICC profile, without a
+    // lock (its issue 3756): files with profiles opened at once crash or hang it. Only opening
+    // (the header) is serialised; pixels are still decoded in parallel.
+    static std::mutex open_mutex;
+    const std::lock_guard<std::mutex> lock(open_mutex);
+    in = OIIO::ImageInput::open(path.string(), &config);
+    if (!in) {
+      *error = path.string() + ": cannot read as an image (" + OiioError(nullptr) + ")";
+      return nullptr;
+    }
   }
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {

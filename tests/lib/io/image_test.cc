@@ -2,13 +2,19 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace plumb::io {
 namespace {
@@ -365,6 +371,41 @@ TEST_F(ImageIoTest, ReadsTheSharedPanoramaHeaderAndPixels) {
   // A sky-blue top: blue above red, in RGB order.
   const cv::Scalar top = cv::mean(image.pixels(cv::Rect(0, 0, 512, 20)));
   EXPECT_GT(top[2], top[0]);
+}
+
+// OpenImageIO 2.4 fills a table the first time a process decodes an ICC profile, without a lock
+// (its issue 3756): JPEGs with profiles (here the common sRGB one of a real sequence) opened at
+// once by the pipeline's workers crashed or hung plumb in about one run of three. Every child
+// process below meets that first time, forked before this process opened any image (ctest runs each
+// test in a process of its own).
+TEST_F(ImageIoTest, FirstOpensFromSeveralThreadsAreSafe) {
+  const fs::path folder = "../shared/data/sequences/daeyun_hill_ledge_pier_uttower/ledge";
+  if (!fs::exists(folder)) GTEST_SKIP() << folder << " not found (run from the project root)";
+  const std::vector<fs::path> files = {folder / "1.JPG", folder / "2.JPG", folder / "3.JPG"};
+  constexpr int kChildren = 24, kThreads = 4;
+  for (int child = 0; child < kChildren; ++child) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      alarm(60);  // A hang fails the child as well.
+      std::atomic<int> failures{0};
+      std::vector<std::thread> threads;
+      for (int t = 0; t < kThreads; ++t) {
+        threads.emplace_back([&, t] {
+          OpenedImage opened;
+          if (!OpenImage(files[t % files.size()], &opened).ok || opened.info.width != 640)
+            ++failures;
+        });
+      }
+      for (std::thread& thread : threads) thread.join();
+      _exit(failures == 0 ? 0 : 1);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << "child " << child << ": "
+        << (WIFSIGNALED(status) ? strsignal(WTERMSIG(status)) : "an open failed");
+  }
 }
 
 }  // namespace
