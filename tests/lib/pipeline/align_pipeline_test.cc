@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lib/io/sidecar.h"
@@ -246,6 +248,43 @@ TEST_F(AlignPipelineTest, LyingSidecarsAreRejectedAndEveryCameraStaysLevel) {
     }
     EXPECT_EQ(rejected, static_cast<int>(lies.size()));
   }
+}
+
+// A sidecar off by a little less than the gravity check calls a lie (1 degree) tilts the yaw-only
+// model by 6 to 10 px across these views (f 381 px), beyond the 3 px threshold: the fit's final
+// polish frees the rotation, so the view keeps every pair it has with honest gravity, and nobody is
+// blamed.
+TEST_F(AlignPipelineTest, AGravitySlightlyOffKeepsItsPairs) {
+  SynthSet set;
+  AddViews("ring", Views(12, 0, 640, 480, 22), &set);
+  const int view = 4;
+  const auto pairs_of_view = [&](const RunAlignResult& result) {
+    const std::vector<int> in_set = testing::SetIndexOfInputs(set, result);
+    std::vector<std::pair<int, int>> out;
+    for (const alignment::VerifiedPair& p : result.pairs) {
+      const int a = in_set[p.image_a], b = in_set[p.image_b];
+      if (a == view || b == view) out.emplace_back(std::min(a, b), std::max(a, b));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const RunAlignResult honest = RunAlign({dir_ / "ring"}, Options(1000));
+  ASSERT_TRUE(honest.input_error.empty()) << honest.input_error;
+  ASSERT_GE(pairs_of_view(honest).size(), 2u);
+
+  std::optional<io::GravityReading> reading;
+  ASSERT_TRUE(io::ReadGravitySidecar(set.images[view], &reading).ok);
+  ASSERT_TRUE(reading.has_value());
+  const Vec3 axis = reading->gravity_in_camera.cross(Vec3::UnitZ()).normalized();
+  reading->gravity_in_camera =
+      Eigen::AngleAxisd(0.9 * M_PI / 180, axis) * reading->gravity_in_camera;
+  ASSERT_TRUE(io::WriteGravitySidecar(io::SidecarPathFor(set.images[view]), *reading, true).ok);
+  const RunAlignResult tilted = RunAlign({dir_ / "ring"}, Options(1000));
+  ASSERT_TRUE(tilted.input_error.empty()) << tilted.input_error;
+  EXPECT_EQ(pairs_of_view(tilted), pairs_of_view(honest));
+  EXPECT_EQ(tilted.pairs.size(), honest.pairs.size());
+  EXPECT_TRUE(tilted.gravity_rejected.empty());
+  EXPECT_TRUE(tilted.alignment.unregistered.empty());
 }
 
 }  // namespace
