@@ -83,11 +83,7 @@ PairGravityCheck CheckPairGravity(int image_a, int image_b, const robust::PairDa
   }
   robust::PairOptions free_options = pair_options;
   free_options.use_gravity = false;
-  const int sample_size =
-      robust::PairEstimator(data, free_options.camera,
-                            free_options.minimal_camera.value_or(free_options.camera),
-                            /*use_gravity=*/false, nullptr)
-          .SampleSize();
+  const int sample_size = robust::PairSampleSize(data, free_options);
   free_options.ransac.max_iterations = robust::RequiredIterations(
       options.min_free_inlier_ratio, sample_size, free_options.ransac.confidence,
       free_options.ransac.max_iterations);

@@ -12,6 +12,28 @@ std::string PairOptions::Check() const {
   return "";
 }
 
+namespace {
+
+// The estimator both functions below describe. A calibrated pair without a known focal has it as
+// an unknown after all (h4 extracts one from each sample's homography): the least squares must
+// refine it, or the result keeps the best sample's focal (0.5 % off at the median, 3 % at worst,
+// on 0.5 px noise) and a rotation fitted to it.
+PairEstimator MakeEstimator(const PairData& data, const PairOptions& options,
+                            const NeighbourGraph* graph) {
+  const CameraModel camera =
+      options.camera == CameraModel::kCalibrated && !(data.known_focal1_px > 0)
+          ? CameraModel::kFocal
+          : options.camera;
+  return PairEstimator(data, camera, options.minimal_camera.value_or(options.camera),
+                       options.use_gravity, graph, options.baseline);
+}
+
+}  // namespace
+
+int PairSampleSize(const PairData& data, const PairOptions& options) {
+  return MakeEstimator(data, options, nullptr).SampleSize();
+}
+
 PairGeometry EstimatePairGeometry(const PairData& data, const PairOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -22,17 +44,7 @@ PairGeometry EstimatePairGeometry(const PairData& data, const PairOptions& optio
   if (graph_cut) graph = BuildNeighbourGraph(data.x1, data.x2, options.neighbourhood_radius_px);
   out.neighbourhood_s = std::chrono::duration<double>(Clock::now() - start).count();
 
-  // A calibrated pair without a known focal has it as an unknown after all (h4 extracts one from
-  // each sample's homography): the least squares must refine it, or the result keeps the best
-  // sample's focal (0.5 % off at the median, 3 % at worst, on 0.5 px noise) and a rotation fitted
-  // to it.
-  const CameraModel camera =
-      options.camera == CameraModel::kCalibrated && !(data.known_focal1_px > 0)
-          ? CameraModel::kFocal
-          : options.camera;
-  const PairEstimator estimator(data, camera, options.minimal_camera.value_or(options.camera),
-                                options.use_gravity, graph_cut ? &graph : nullptr,
-                                options.baseline);
+  const PairEstimator estimator = MakeEstimator(data, options, graph_cut ? &graph : nullptr);
   out.used_gravity = estimator.UsesGravity();
   out.solver = estimator.SolverName();
   const RansacResult<PairModel> result = EstimateRobust(estimator, options.ransac);

@@ -46,4 +46,7 @@ struct PairGeometry {
 
 PairGeometry EstimatePairGeometry(const PairData& data, const PairOptions& options);
 
+// The size of the minimal samples EstimatePairGeometry(data, options) draws.
+int PairSampleSize(const PairData& data, const PairOptions& options);
+
 }  // namespace plumb::robust

@@ -189,6 +189,27 @@ TEST(PairGeometryTest, CalibratedWithoutAKnownFocalFallsBackToTheHomography) {
   }
 }
 
+// The sample size callers budget iterations with is the one the estimation draws, whichever path
+// and baseline the options pick.
+TEST(PairGeometryTest, SampleSizeFollowsTheSolverTheOptionsPick) {
+  std::mt19937_64 rng(15);
+  const SyntheticPair pair = MakeSyntheticPair(SceneOptions(), rng);
+  PairData data = MakeData(pair, 0.0, rng);
+  PairOptions options;
+  options.camera = CameraModel::kFocal;
+  EXPECT_EQ(PairSampleSize(data, options), 1);  // H1f(G).
+  options.use_gravity = false;
+  EXPECT_EQ(PairSampleSize(data, options), 2);  // H2f.
+  options.baseline = BaselineSolver::kH4;
+  EXPECT_EQ(PairSampleSize(data, options), 4);
+  options.baseline = BaselineSolver::kByCamera;
+  options.camera = CameraModel::kCalibrated;
+  data.known_focal1_px = data.known_focal2_px = 0;
+  EXPECT_EQ(PairSampleSize(data, options), 4);  // No focal to be calibrated with: h4.
+  options.camera = CameraModel::kFocalDistortion;
+  EXPECT_EQ(PairSampleSize(data, options), 3);  // H3lambda-f.
+}
+
 TEST(PairGeometryTest, TooFewMatchesFailWithAReason) {
   std::mt19937_64 rng(10);
   SyntheticPairOptions o = SceneOptions();
