@@ -4,7 +4,8 @@
 #                                  ran and plumb's scores are within bounds (ctest eval_quick).
 #                                  Output in DIR/eval-peers/quick.
 #   run.sh --full  [--build DIR]   every synthetic set and real sequence; writes results/peers.md
-#                                  and results/peers_contact.png (scratch in DIR/eval-peers/full).
+#                                  and results/peers_contact.png (scratch in DIR/eval-peers/full);
+#                                  a tool step is stopped after 600 s.
 # DIR (default build) must hold the targets plumb and opencv_stitch.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -53,6 +54,6 @@ if [[ "$mode" == quick ]]; then
     --work "$build/eval-peers/quick" --out "$build/eval-peers/quick" --timeout 600
 else
   "$python" "$root/scripts/eval/peers.py" --build "$build" --work "$build/eval-peers/full" \
-    --out "$root/results"
+    --out "$root/results" --timeout 600
 fi
 echo "run.sh --$mode: done in $(($(date +%s) - start)) s"
