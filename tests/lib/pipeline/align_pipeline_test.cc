@@ -186,6 +186,14 @@ TEST_F(AlignPipelineTest, AMissingImageIsReportedByName) {
 // a ring whose other sidecars are honest at the top of the usual noise (0.2 degrees RMS). The
 // liars are named, and every camera still comes out level, the liars' down direction implied by
 // the honest ones.
+// A sidecar's gravity turned by deg about the axis across it and the optical axis (180: upside
+// down).
+void TiltGravity(double deg, io::GravityReading* reading) {
+  const Vec3 axis = reading->gravity_in_camera.cross(Vec3::UnitZ()).normalized();
+  reading->gravity_in_camera =
+      Eigen::AngleAxisd(deg * M_PI / 180, axis) * reading->gravity_in_camera;
+}
+
 TEST_F(AlignPipelineTest, LyingSidecarsAreRejectedAndEveryCameraStaysLevel) {
   SynthSet set;
   synth::SynthOptions views = Views(12, 0, 640, 480, 21);
@@ -209,9 +217,7 @@ TEST_F(AlignPipelineTest, LyingSidecarsAreRejectedAndEveryCameraStaysLevel) {
       io::GravityReading reading = honest[i];
       for (const auto& [view, deg] : lies) {
         if (view != static_cast<int>(i)) continue;
-        const Vec3 axis = reading.gravity_in_camera.cross(Vec3::UnitZ()).normalized();
-        reading.gravity_in_camera =
-            Eigen::AngleAxisd(deg * M_PI / 180, axis) * reading.gravity_in_camera;
+        TiltGravity(deg, &reading);
       }
       ASSERT_TRUE(
           io::WriteGravitySidecar(io::SidecarPathFor(set.images[i]), reading, /*overwrite=*/true)
@@ -275,9 +281,7 @@ TEST_F(AlignPipelineTest, AGravitySlightlyOffKeepsItsPairs) {
   std::optional<io::GravityReading> reading;
   ASSERT_TRUE(io::ReadGravitySidecar(set.images[view], &reading).ok);
   ASSERT_TRUE(reading.has_value());
-  const Vec3 axis = reading->gravity_in_camera.cross(Vec3::UnitZ()).normalized();
-  reading->gravity_in_camera =
-      Eigen::AngleAxisd(0.9 * M_PI / 180, axis) * reading->gravity_in_camera;
+  TiltGravity(0.9, &*reading);
   ASSERT_TRUE(io::WriteGravitySidecar(io::SidecarPathFor(set.images[view]), *reading, true).ok);
   const RunAlignResult tilted = RunAlign({dir_ / "ring"}, Options(1000));
   ASSERT_TRUE(tilted.input_error.empty()) << tilted.input_error;
