@@ -777,7 +777,7 @@ def main():
     parser.add_argument("--out", required=True, help="folder for peers.md, peers_contact.png")
     parser.add_argument("--quick", action="store_true", help="one small set, assertions")
     parser.add_argument("--only", choices=["synthetic", "real"], help="one kind of set only")
-    parser.add_argument("--timeout", type=float, default=1800, help="per tool step [s]")
+    parser.add_argument("--timeout", type=float, default=600, help="per tool step [s]")
     parser.add_argument("--resume", action="store_true", help="reuse finished runs in WORK")
     args = parser.parse_args()
     missing = [t for t in HUGIN_TOOLS if shutil.which(t) is None]

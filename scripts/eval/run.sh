@@ -5,7 +5,7 @@
 #                                  Output in DIR/eval-peers/quick.
 #   run.sh --full  [--build DIR]   every synthetic set and real sequence; writes results/peers.md
 #                                  and results/peers_contact.png (scratch in DIR/eval-peers/full);
-#                                  a tool step is stopped after 600 s.
+#                                  a tool step is stopped after 600 s (peers.py --timeout).
 # DIR (default build) must hold the targets plumb and opencv_stitch.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -51,9 +51,9 @@ done
 start=$(date +%s)
 if [[ "$mode" == quick ]]; then
   "$python" "$root/scripts/eval/peers.py" --quick --build "$build" \
-    --work "$build/eval-peers/quick" --out "$build/eval-peers/quick" --timeout 600
+    --work "$build/eval-peers/quick" --out "$build/eval-peers/quick"
 else
   "$python" "$root/scripts/eval/peers.py" --build "$build" --work "$build/eval-peers/full" \
-    --out "$root/results" --timeout 600
+    --out "$root/results"
 fi
 echo "run.sh --$mode: done in $(($(date +%s) - start)) s"
