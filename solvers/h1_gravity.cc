@@ -1,10 +1,12 @@
 #include "solvers/h1_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 
-int h1_gravity(const GravityPair& g, const Vec2& x1, const Vec2& x2, StitchModels* out) {
+PLUMB_HOT_PATH int h1_gravity(const GravityPair& g, const Vec2& x1, const Vec2& x2,
+                              StitchModels* out) {
   using cayley::Quad;
   out->Clear();
   const double f1 = g.focal1_px, f2 = g.Focal2();

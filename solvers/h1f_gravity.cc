@@ -1,6 +1,7 @@
 #include "solvers/h1f_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 namespace {
@@ -19,7 +20,8 @@ bool SolveIdentity(const Vec2& x1, const Vec2& x2, double* f) {
 
 }  // namespace
 
-int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Vec2& x2_px, StitchModels* out) {
+PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Vec2& x2_px,
+                               StitchModels* out) {
   out->Clear();
   if (!cayley::ValidInput(g, &x1_px, &x2_px, 1)) return 0;
   const double scale = cayley::SampleScale(&x1_px, &x2_px, 1);

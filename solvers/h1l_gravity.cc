@@ -1,6 +1,7 @@
 #include "solvers/h1l_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 namespace {
@@ -19,7 +20,8 @@ int SolveIdentity(const Vec2& x1, const Vec2& x2, double phi, double mu[2]) {
 
 }  // namespace
 
-int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Vec2& x2_px, StitchModels* out) {
+PLUMB_HOT_PATH int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Vec2& x2_px,
+                               StitchModels* out) {
   out->Clear();
   const double f1 = g.focal1_px, f2 = g.Focal2();
   if (!(f1 > 0) || !(f2 > 0) || !(g.distortion_scale_px > 0)) return 0;

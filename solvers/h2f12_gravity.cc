@@ -1,6 +1,7 @@
 #include "solvers/h2f12_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 namespace {
@@ -47,8 +48,8 @@ void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, cay
 
 }  // namespace
 
-int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
-                  StitchModels* out) {
+PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
+                                 StitchModels* out) {
   out->Clear();
   if (!cayley::ValidInput(g, x1_px, x2_px, 2)) return 0;
   const double scale = cayley::SampleScale(x1_px, x2_px, 2);

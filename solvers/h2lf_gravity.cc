@@ -1,6 +1,7 @@
 #include "solvers/h2lf_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 namespace {
@@ -111,8 +112,8 @@ int SolveIdentity(const Vec2* x1, const Vec2* x2, FocalTau out[2]) {
 
 }  // namespace
 
-int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
-                 StitchModels* out) {
+PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const Vec2 x2_px[2],
+                                StitchModels* out) {
   out->Clear();
   if (!(g.distortion_scale_px > 0) || !cayley::ValidInput(g, x1_px, x2_px, 2)) return 0;
   const double scale = cayley::SampleScale(x1_px, x2_px, 2);

@@ -1,6 +1,7 @@
 #include "solvers/h3l12f12_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb {
 namespace {
@@ -38,8 +39,8 @@ void Refine(const cayley::YawFamily& family, const Vec2* x1, const Vec2* x2, con
 
 }  // namespace
 
-int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], const Vec2 x2_px[3],
-                     StitchModels* out) {
+PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], const Vec2 x2_px[3],
+                                    StitchModels* out) {
   out->Clear();
   if (!(g.distortion_scale_px > 0) || !(g.Scale2() > 0)) return 0;
   if (!cayley::ValidInput(g, x1_px, x2_px, 3)) return 0;

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "solvers/poly/hot_path.h"
+
 namespace plumb::poly {
 namespace {
 
@@ -443,7 +445,7 @@ int SolveQuadratic(const double c[3], double roots[2]) {
   return QuadraticRoots(p, roots);
 }
 
-int SolveCubic(const double c[4], double roots[3]) {
+PLUMB_HOT_PATH int SolveCubic(const double c[4], double roots[3]) {
   if (!AllFinite<3>(c)) return 0;
   double p[4];
   if (!Normalize<3>(c, p)) return 0;
@@ -469,7 +471,7 @@ int SolveCubic(const double c[4], double roots[3]) {
   return n;
 }
 
-int SolveQuartic(const double c[5], double roots[4]) {
+PLUMB_HOT_PATH int SolveQuartic(const double c[5], double roots[4]) {
   if (!AllFinite<4>(c)) return 0;
   double p[5];
   if (!Normalize<4>(c, p)) return 0;

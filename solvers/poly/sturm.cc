@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "solvers/poly/closed_form.h"
+#include "solvers/poly/hot_path.h"
 
 namespace plumb::poly {
 namespace {
@@ -987,7 +988,7 @@ int SolveScaled(const double* c, int degree, double* roots, const Solve& solve) 
 
 }  // namespace
 
-int SolveSturm(const double* c, int degree, double* roots) {
+PLUMB_HOT_PATH int SolveSturm(const double* c, int degree, double* roots) {
   if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxSturmDegree) return 0;
   return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
     switch (m) {
@@ -1010,7 +1011,7 @@ int SolveSturm(const double* c, int degree, double* roots) {
   });
 }
 
-int SolveByCriticalPoints(const double* c, int degree, double* roots) {
+PLUMB_HOT_PATH int SolveByCriticalPoints(const double* c, int degree, double* roots) {
   if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxCriticalPointDegree) return 0;
   return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
     switch (m) {
