@@ -205,6 +205,23 @@ inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2) {
   return r1.z() > 0 && r2.z() > 0 && DirectionsAgree(M * r1, r2);
 }
 
+// Sample rays that agree to this sine of their angle are an exact solution (a noise-free sample):
+// a Gauss-Newton step would move it by about as much, below the solver's own rounding, so the
+// over-determined solvers skip it.
+constexpr double kExactSine = 1e-14;
+inline bool DirectionsCoincide(const Vec3& m, const Vec3& r2) {
+  return m.cross(r2).squaredNorm() <=
+         kExactSine * kExactSine * (m.squaredNorm() * r2.squaredNorm());
+}
+// RaysAgree, which also clears *exact unless the rays coincide.
+inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact) {
+  if (!(r1.z() > 0) || !(r2.z() > 0)) return false;
+  const Vec3 m = M * r1;
+  if (!DirectionsAgree(m, r2)) return false;
+  *exact = *exact && DirectionsCoincide(m, r2);
+  return true;
+}
+
 // The second equations, read with rotation M and known r1, are linear in z2: each correspondence
 // gives z2 m_y = y2 m_z and z2 m_x = x2 m_z with m = M r1. These accumulate their least squares
 // in (f2, tau2) where z2 = f2 + tau2 b (b = |x2|^2).

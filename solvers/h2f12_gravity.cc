@@ -59,19 +59,26 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
   if (!((x1[1] - x1[0]).squaredNorm() > 1e-18)) return 0;
 
   const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  const auto feasible = [&](const Mat3& M, double f1, double f2) {
+  // *exact says whether all sample rays agree to rounding.
+  const auto feasible = [&](const Mat3& M, double f1, double f2, bool* exact) {
     if (!(f1 > 0) || !(f2 > 0)) return false;
+    *exact = true;
     for (int j = 0; j < 2; ++j) {
       const Vec3 r1(x1[j].x(), x1[j].y(), f1), r2(x2[j].x(), x2[j].y(), f2);
-      if (!cayley::RaysAgree(M, r1, r2)) return false;
+      if (!cayley::RaysAgree(M, r1, r2, exact)) return false;
     }
     return true;
   };
-  // Only feasible roots are refined; the refined solution must stay feasible.
+  // Only feasible roots that are not exact already are refined; the refined solution must stay
+  // feasible.
   const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f1, double f2) {
-    if (!feasible(M, f1, f2)) return;
-    Refine(family, x1, x2, &yaw, &M, &f1, &f2);
-    if (feasible(M, f1, f2)) cayley::EmitModel(M, yaw, f1 * scale, f2 * scale, 0, 0, out);
+    bool exact;
+    if (!feasible(M, f1, f2, &exact)) return;
+    if (!exact) {
+      Refine(family, x1, x2, &yaw, &M, &f1, &f2);
+      if (!feasible(M, f1, f2, &exact)) return;
+    }
+    cayley::EmitModel(M, yaw, f1 * scale, f2 * scale, 0, 0, out);
   };
 
   if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {

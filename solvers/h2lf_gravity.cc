@@ -73,10 +73,6 @@ Mat3 RelativeRotation(const GravityPair& g, const Yaw& yaw) {
   return M;
 }
 
-// Sample rays that agree to this sine of their angle are an exact solution (a noise-free sample):
-// a Gauss-Newton step would move it by about as much, below the solver's own rounding.
-constexpr double kExactSine = 1e-14;
-
 struct FocalTau {
   double f, tau;
 };
@@ -140,8 +136,7 @@ PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const
       m[j] = t.P[j] + z * t.axis1;
       const Vec3 v = sample.Q[j] + w * sample.axis2;
       if (!cayley::DirectionsAgree(m[j], v)) return false;
-      *exact = *exact && m[j].cross(v).squaredNorm() <=
-                             kExactSine * kExactSine * (m[j].squaredNorm() * v.squaredNorm());
+      *exact = *exact && cayley::DirectionsCoincide(m[j], v);
     }
     return true;
   };

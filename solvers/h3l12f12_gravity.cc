@@ -83,12 +83,14 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
 
   const double lambda1_from_mu = g.distortion_scale_px * g.distortion_scale_px / (scale * scale);
   const double lambda2_from_mu = g.Scale2() * g.Scale2() / (scale * scale);
-  const auto feasible = [&](const Mat3& M, const Intrinsics& p) {
+  // *exact says whether all sample rays agree to rounding.
+  const auto feasible = [&](const Mat3& M, const Intrinsics& p, bool* exact) {
     if (!(p.f1 > 0) || !(p.f2 > 0)) return false;
+    *exact = true;
     for (int k = 0; k < 3; ++k) {
       const Vec3 r1(x1[k].x(), x1[k].y(), p.f1 + p.tau1 * a[k]);
       const Vec3 r2(x2[k].x(), x2[k].y(), p.f2 + p.tau2 * b[k]);
-      if (!cayley::RaysAgree(M, r1, r2)) return false;
+      if (!cayley::RaysAgree(M, r1, r2, exact)) return false;
     }
     return true;
   };
@@ -115,12 +117,16 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
     cayley::SecondCameraFit fit;
     for (int k = 0; k < 3; ++k) fit.Add(M, Vec3(x1[k].x(), x1[k].y(), f1 + tau1 * a[k]), x2[k]);
     Intrinsics p{f1, tau1, 0, 0};
-    if (!fit.SolveFTau(&p.f2, &p.tau2) || !feasible(M, p)) continue;
-    // Only feasible roots are refined; the refined solution must stay feasible.
+    bool exact;
+    if (!fit.SolveFTau(&p.f2, &p.tau2) || !feasible(M, p, &exact)) continue;
+    // Only feasible roots that are not exact already are refined; the refined solution must stay
+    // feasible.
     cayley::Yaw yaw = yaws[i];
     Mat3 M_refined = M;
-    Refine(family, x1, x2, a, b, &yaw, &M_refined, &p);
-    if (!feasible(M_refined, p)) continue;
+    if (!exact) {
+      Refine(family, x1, x2, a, b, &yaw, &M_refined, &p);
+      if (!feasible(M_refined, p, &exact)) continue;
+    }
     cayley::EmitModel(M_refined, yaw, p.f1 * scale, p.f2 * scale, p.tau1 / p.f1 * lambda1_from_mu,
                       p.tau2 / p.f2 * lambda2_from_mu, out);
   }
