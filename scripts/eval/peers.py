@@ -504,6 +504,12 @@ class Run:
                 self.status += f" (out of memory: asked for {int(refused[-1]) / 1e9:.1f} GB)"
         return rc == 0
 
+    def usage_figures(self):
+        """CPU seconds and peak MB, both None when a stopped step took its figures with it."""
+        if "timed out" in self.status:
+            return None, None
+        return self.cpu, self.peak_mb
+
 
 def images_of(folder):
     ext = (".jpg", ".jpeg", ".png", ".tif", ".tiff")
@@ -647,10 +653,9 @@ def fmt(v, spec):
 
 
 def usage(r):
-    """Wall, CPU and memory cells of a run; a stopped step took its CPU and memory figures with it."""
-    if "timed out" in r.status:
-        return f"{r.wall:.1f} | – | –"
-    return f"{r.wall:.1f} | {r.cpu:.1f} | {r.peak_mb:.0f}"
+    """Wall, CPU and memory cells of a run."""
+    cpu, mb = r.usage_figures()
+    return f"{r.wall:.1f} | {fmt(cpu, '.1f')} | {fmt(mb, '.0f')}"
 
 
 def write_markdown(path, synthetic, real, quick, notes, timeout_s):
@@ -864,14 +869,17 @@ def write_outputs(args, synthetic, real, sheet):
     write_markdown(os.path.join(args.out, "peers.md"), synthetic, real, args.quick, notes,
                    args.timeout)
     contact_sheet(os.path.join(args.out, "peers_contact.png"), sheet)
+    def usage_json(r):
+        cpu, mb = r.usage_figures()
+        return {"wall_s": r.wall, "cpu_s": cpu, "peak_mb": mb}
+
     json.dump({"synthetic": [{"set": n, "runs": [{"tool": r.tool, "status": r.status,
-                                                  "wall_s": r.wall, "cpu_s": r.cpu,
-                                                  "peak_mb": r.peak_mb, **r.score} for r in runs]}
+                                                  **usage_json(r), **r.score} for r in runs]}
                              for n, runs in synthetic],
                "real": [{"set": n, "images": t, "runs": [{"tool": r.tool, "status": r.status,
                                                           "registered": len(r.cams),
-                                                          "rms_px": r.rms_px, "wall_s": r.wall,
-                                                          "cpu_s": r.cpu, "peak_mb": r.peak_mb} for r in runs]}
+                                                          "rms_px": r.rms_px, **usage_json(r)}
+                                                         for r in runs]}
                         for n, t, runs in real]},
               open(os.path.join(args.work, "peers.json"), "w"), indent=1)
     print(f"peers: wrote {os.path.join(args.out, 'peers.md')}", flush=True)
