@@ -34,10 +34,15 @@ Problem MakeProblem(int n, unsigned seed, double width = 1024, double height = 7
   std::uniform_real_distribution<double> ux(0, width), uy(0, height), u01(0, 1);
   std::normal_distribution<double> noise(0, 1);
   Problem p;
+  // One draw per statement: the order of a call's arguments is the compiler's choice.
+  const auto draw = [&rng](auto& distribution_x, auto& distribution_y) {
+    const double x = distribution_x(rng);
+    const double y = distribution_y(rng);
+    return Eigen::Vector2d(x, y);
+  };
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d a(ux(rng), uy(rng));
-    const Eigen::Vector2d b = u01(rng) < 0.5 ? Eigen::Vector2d(ux(rng), uy(rng))
-                                             : Warp(a) + Eigen::Vector2d(noise(rng), noise(rng));
+    const Eigen::Vector2d a = draw(ux, uy);
+    const Eigen::Vector2d b = u01(rng) < 0.5 ? draw(ux, uy) : Warp(a) + draw(noise, noise);
     p.x1.push_back(a);
     p.x2.push_back(b);
     p.squared_residuals.push_back((Warp(a) - b).squaredNorm());

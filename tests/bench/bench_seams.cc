@@ -92,8 +92,12 @@ const std::vector<WarpedImage>& Views() {
       const int row = k / 6;
       const double yaw = (60.0 * (k % 6) + 30.0 * row) * deg;
       const double pitch = (row == 0 ? -25.0 : 25.0) * deg;
+      // One draw per statement: the order of a call's arguments is the compiler's choice.
+      const double view_gain = gain(rng);
+      const int shift_x = shift(rng);
+      const int shift_y = shift(rng);
       AddView(pano, RotationY(yaw) * AlignmentFromRollPitch(0, pitch), 75 * deg, 59 * deg, k,
-              gain(rng), cv::Point(shift(rng), shift(rng)), &warped);
+              view_gain, cv::Point(shift_x, shift_y), &warped);
     }
     return warped;
   }();
