@@ -853,51 +853,55 @@ inline EndPoint Evaluate(const double* p, double x) {
 // after a step a that followed a step b is about a^4 / b^3, and the iteration stops once that is
 // below `tolerance` relative to x, without evaluating p again. eps gives full precision; critical
 // points, which only have to tell the sign of p between roots and find p within rounding of zero at
-// a double root, need far less (kCriticalTolerance).
-template <int N>
-double MonotoneRoot(const double* p, const EndPoint& lo_end, const EndPoint& hi_end,
-                    double tolerance) {
-  double lo = lo_end.x, hi = hi_end.x;
-  const bool lo_negative = lo_end.f < 0.0;
-  const bool from_lo = std::abs(lo_end.f) <= std::abs(hi_end.f);
-  const EndPoint& e = from_lo ? lo_end : hi_end;
-  // f + df h + ddf h^2 / 2 = 0, the root h nearest the end on the side of the interval:
-  // h = -2 f / (df + sigma sqrt(disc)), sigma = -sign f from lo (+ from hi). Towards the root p
-  // falls in magnitude, so where df != 0 it has the sign sigma, the cancellation-free choice; at a
-  // critical end (df = 0) sigma alone picks the side.
-  const double disc = e.df * e.df - 2.0 * e.f * e.ddf;
-  double x;
-  if (disc >= 0.0) {
-    const double sigma_f = from_lo ? -e.f : e.f;
-    x = e.x - 2.0 * e.f / (e.df + std::copysign(std::sqrt(disc), sigma_f));
-  } else {
-    x = e.x - e.f / e.df;
-  }
-  if (!(x > lo && x < hi)) x = lo - lo_end.f * (hi - lo) / (hi_end.f - lo_end.f);
-  if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+// a double root, need far less (kCriticalTolerance). The caller evaluates p at x between steps, so
+// that the evaluations of several roots can run side by side (see CriticalPointRoots).
+struct MonotoneRoot {
+  double lo, hi, x;
   double last = 0.0;  // The last Halley step's length, 0 after a bisection.
-  for (int it = 0; it < kMaxRefineIterations; ++it) {
-    double f, df, ddf;
-    HornerWithTwoDerivatives<N>(p, x, &f, &df, &ddf);
-    if (f == 0.0) return x;
+  bool lo_negative;
+
+  MonotoneRoot() = default;
+  MonotoneRoot(const EndPoint& lo_end, const EndPoint& hi_end)
+      : lo(lo_end.x), hi(hi_end.x), lo_negative(lo_end.f < 0.0) {
+    const bool from_lo = std::abs(lo_end.f) <= std::abs(hi_end.f);
+    const EndPoint& e = from_lo ? lo_end : hi_end;
+    // f + df h + ddf h^2 / 2 = 0, the root h nearest the end on the side of the interval:
+    // h = -2 f / (df + sigma sqrt(disc)), sigma = -sign f from lo (+ from hi). Towards the root p
+    // falls in magnitude, so where df != 0 it has the sign sigma, the cancellation-free choice; at
+    // a critical end (df = 0) sigma alone picks the side.
+    const double disc = e.df * e.df - 2.0 * e.f * e.ddf;
+    if (disc >= 0.0) {
+      const double sigma_f = from_lo ? -e.f : e.f;
+      x = e.x - 2.0 * e.f / (e.df + std::copysign(std::sqrt(disc), sigma_f));
+    } else {
+      x = e.x - e.f / e.df;
+    }
+    if (!(x > lo && x < hi)) x = lo - lo_end.f * (hi - lo) / (hi_end.f - lo_end.f);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+  }
+
+  // One step from p, p', p'' at x; true when x is the root.
+  bool Step(double f, double df, double ddf, double tolerance) {
+    if (f == 0.0) return true;
     NarrowBracket(f, lo_negative, x, &lo, &hi);
     const double step = 2.0 * f * df / (2.0 * df * df - f * ddf);
     double xn = x - step;
     const double a = std::abs(step);
-    // A step at rounding level may land on a bracket end that x itself just became.
-    if (a <= 4.0 * kEps * std::abs(x)) return xn;
-    if (!(xn > lo && xn < hi)) {
+    bool done = false;
+    if (a <= 4.0 * kEps * std::abs(x)) {
+      done = true;  // A step at rounding level may land on a bracket end that x just became.
+    } else if (!(xn > lo && xn < hi)) {
       xn = 0.5 * (lo + hi);
-      if (!(xn > lo && xn < hi)) return xn;  // The bracket is down to adjacent doubles.
+      done = !(xn > lo && xn < hi);  // The bracket is down to adjacent doubles.
       last = 0.0;
     } else {
-      if (a * a * a * a <= tolerance * std::abs(xn) * last * last * last) return xn;
+      done = a * a * a * a <= tolerance * std::abs(xn) * last * last * last;
       last = a;
     }
     x = xn;
+    return done;
   }
-  return x;
-}
+};
 
 // Critical points are solved to about 2^-32 (relative): enough to tell the sign of p between
 // roots, and to find p within rounding of zero at a double root (p ~ p'' h^2 / 2 there).
@@ -909,6 +913,11 @@ constexpr double kCriticalTolerance = 0x1p-32;
 // exactly one root; one without a sign change holds none. A critical point where p is within
 // rounding of zero is a multiple root. No chain and no counts: one closed-form quartic and a
 // Halley solve per sign change. `tolerance` as in MonotoneRoot.
+//
+// The interval ends are evaluated in one loop, and the Halley solves advance in rounds, one
+// evaluation per unfinished root each: evaluations of different roots do not wait on each other,
+// so the processor overlaps their Horner chains, where one root at a time would wait on each
+// (and on the unpredictable end of its iteration) before the next could start.
 template <int N>
 int CriticalPointRoots(const double* p, double* roots, double tolerance = kEps) {
   double dp[N];
@@ -920,20 +929,56 @@ int CriticalPointRoots(const double* p, double* roots, double tolerance = kEps) 
   } else {
     m = CriticalPointRoots<N - 1>(dp, critical, kCriticalTolerance);
   }
-  int found = 0;
-  EndPoint previous = Evaluate<N>(p, -1.0);
-  for (int i = 0; i <= m; ++i) {
-    const double x = i < m ? critical[i] : 1.0;
-    if (!(x > previous.x) || x > 1.0) continue;  // Outside the root bound, or a repeat.
-    EndPoint here = Evaluate<N>(p, x);
-    if (i < m && std::abs(here.f) <= kDoubleRootUlps * kEps * here.scale) {
-      roots[found++] = x;
+  // The ends: -1, the critical points in (-1, 1] ascending without repeats, and 1 unless it is one.
+  double ends_x[N + 1];
+  bool is_critical[N + 1];
+  int ends = 1;
+  ends_x[0] = -1.0;
+  is_critical[0] = false;
+  for (int i = 0; i < m; ++i) {
+    if (critical[i] > ends_x[ends - 1] && critical[i] <= 1.0) {
+      ends_x[ends] = critical[i];
+      is_critical[ends++] = true;
+    }
+  }
+  if (1.0 > ends_x[ends - 1]) {
+    ends_x[ends] = 1.0;
+    is_critical[ends++] = false;
+  }
+  EndPoint end[N + 1];
+  for (int k = 0; k < ends; ++k) end[k] = Evaluate<N>(p, ends_x[k]);
+
+  MonotoneRoot solves[N];
+  int slot[N];  // Where each solve's root goes in roots.
+  int pending = 0, found = 0;
+  for (int k = 1; k < ends; ++k) {
+    const EndPoint& previous = end[k - 1];
+    EndPoint& here = end[k];
+    if (is_critical[k] && std::abs(here.f) <= kDoubleRootUlps * kEps * here.scale) {
+      roots[found++] = here.x;
       here.f = 0.0;  // Neither neighbouring interval counts it again.
     } else if ((previous.f < 0.0 && here.f > 0.0) || (previous.f > 0.0 && here.f < 0.0)) {
-      roots[found++] = MonotoneRoot<N>(p, previous, here, tolerance);
+      solves[pending] = MonotoneRoot(previous, here);
+      slot[pending++] = found++;
     }
-    previous = here;
   }
+  for (int it = 0; it < kMaxRefineIterations && pending > 0; ++it) {
+    double f[N], df[N], ddf[N];
+    for (int b = 0; b < pending; ++b) {
+      HornerWithTwoDerivatives<N>(p, solves[b].x, &f[b], &df[b], &ddf[b]);
+    }
+    int unfinished = 0;
+    for (int b = 0; b < pending; ++b) {
+      if (solves[b].Step(f[b], df[b], ddf[b], tolerance)) {
+        roots[slot[b]] = solves[b].x;
+      } else {
+        solves[unfinished] = solves[b];
+        slot[unfinished++] = slot[b];
+      }
+    }
+    pending = unfinished;
+  }
+  for (int b = 0; b < pending; ++b) roots[slot[b]] = solves[b].x;  // Out of iterations.
   return found;
 }
 
