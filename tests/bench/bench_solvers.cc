@@ -5,6 +5,7 @@
 // feasible root, which an exact solution does not need).
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <vector>
 
 #include "tests/bench/bench_table.h"
@@ -45,39 +46,39 @@ void Run(benchmark::State& state, GravitySolver solver, bool noisy) {
   state.counters["solutions_per_call"] =
       benchmark::Counter(static_cast<double>(solutions) / state.iterations());
 }
-void BenchSolver(benchmark::State& state, GravitySolver solver) { Run(state, solver, false); }
-void BenchSolverNoisy(benchmark::State& state, GravitySolver solver) { Run(state, solver, true); }
 
-BENCHMARK_CAPTURE(BenchSolver, h1_gravity, GravitySolver::kH1);
-BENCHMARK_CAPTURE(BenchSolver, h1f_gravity, GravitySolver::kH1f);
-BENCHMARK_CAPTURE(BenchSolver, h1l_gravity, GravitySolver::kH1l);
-BENCHMARK_CAPTURE(BenchSolver, h2lf_gravity, GravitySolver::kH2lf);
-BENCHMARK_CAPTURE(BenchSolver, h2f12_gravity, GravitySolver::kH2f12);
-BENCHMARK_CAPTURE(BenchSolver, h3l12f12_gravity, GravitySolver::kH3l12f12);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h1_gravity, GravitySolver::kH1);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h1f_gravity, GravitySolver::kH1f);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h1l_gravity, GravitySolver::kH1l);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h2lf_gravity, GravitySolver::kH2lf);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h2f12_gravity, GravitySolver::kH2f12);
-BENCHMARK_CAPTURE(BenchSolverNoisy, h3l12f12_gravity, GravitySolver::kH3l12f12);
+// Each solver, its target and what the target is measured against (the figures).
+struct Row {
+  GravitySolver solver;
+  double target_ns;
+  const char* reference;
+};
+constexpr Row kRows[] = {
+    {GravitySolver::kH1, 300, "paper 4,000"},
+    {GravitySolver::kH1f, 300, "paper 5,000; authors' code here 400"},
+    {GravitySolver::kH1l, 300, "paper 5,000; authors' code here 5,900"},
+    {GravitySolver::kH2lf, 1000, "paper 5,000; authors' code here 1,550"},
+    {GravitySolver::kH2f12, 1000, "authors' code here 410"},
+    {GravitySolver::kH3l12f12, 3000, "authors' code here 5,900"},
+};
 
 }  // namespace
 }  // namespace plumb::testing
 
 int main(int argc, char** argv) {
-  using plumb::bench::Target;
-  return plumb::bench::RunWithTargets(
-      argc, argv, "Gravity minimal solvers, ns per call",
-      {{"BenchSolver/h1_gravity", 300, "paper 4,000"},
-       {"BenchSolver/h1f_gravity", 300, "paper 5,000; authors' code here 400"},
-       {"BenchSolver/h1l_gravity", 300, "paper 5,000; authors' code here 5,900"},
-       {"BenchSolver/h2lf_gravity", 1000, "paper 5,000; authors' code here 1,550"},
-       {"BenchSolver/h2f12_gravity", 1000, "authors' code here 410"},
-       {"BenchSolver/h3l12f12_gravity", 3000, "authors' code here 5,900"},
-       {"BenchSolverNoisy/h1_gravity", 300, "1 px noise"},
-       {"BenchSolverNoisy/h1f_gravity", 300, "1 px noise"},
-       {"BenchSolverNoisy/h1l_gravity", 300, "1 px noise"},
-       {"BenchSolverNoisy/h2lf_gravity", 1000, "1 px noise, feasible roots refined"},
-       {"BenchSolverNoisy/h2f12_gravity", 1000, "1 px noise, feasible roots refined"},
-       {"BenchSolverNoisy/h3l12f12_gravity", 3000, "1 px noise, feasible roots refined"}});
+  using plumb::testing::TraitsOf;
+  std::vector<plumb::bench::Target> targets;
+  for (const bool noisy : {false, true}) {
+    for (const plumb::testing::Row& row : plumb::testing::kRows) {
+      const std::string name =
+          std::string(noisy ? "BenchSolverNoisy/" : "BenchSolver/") + TraitsOf(row.solver).name;
+      benchmark::RegisterBenchmark(name.c_str(), plumb::testing::Run, row.solver, noisy);
+      const bool refines = TraitsOf(row.solver).sample_size > 1;
+      targets.push_back({name, row.target_ns,
+                         !noisy    ? row.reference
+                         : refines ? "1 px noise, feasible roots refined"
+                                   : "1 px noise"});
+    }
+  }
+  return plumb::bench::RunWithTargets(argc, argv, "Gravity minimal solvers, ns per call", targets);
 }
