@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <system_error>
+#include <vector>
 
 #include "lib/io/atomic_file.h"
 #include "lib/io/jpeg_segments.h"
@@ -59,7 +61,9 @@ std::string UnsafeForOiio(const fs::path& path) {
   return FindUnterminatedJpegName(read);
 }
 
-std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error) {
+// Opens path, or with proxy the bytes it serves (the file itself is checked all the same).
+std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error,
+                                       OIIO::Filesystem::IOProxy* proxy = nullptr) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     *error = path.string() + ": no such file";
@@ -71,6 +75,8 @@ std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error)
   }
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // Keep colour unpremultiplied; alpha is dropped.
+  // As an attribute: OpenImageIO 2.4's JPEG reader ignores the proxy argument of open.
+  if (proxy != nullptr) config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
   std::unique_ptr<OIIO::ImageInput> in;
   {
     // OpenImageIO 2.4 fills a table the first time a process decodes an ICC profile, without a
@@ -100,6 +106,43 @@ std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error)
     return nullptr;
   }
   return in;
+}
+
+// The warning a decode of the JPEG file path leaves once bytes that libjpeg discards between its
+// header segments are taken out, decoding into *decoded (already allocated) again; `warning`, the
+// first decode's, when there are none. libjpeg reports only the first warning of a decode, and such
+// bytes (some writers leave them) make one while touching no pixel: a warning that stands after
+// they are gone is damage. Empty when the copy decodes clean.
+std::string WarningWithoutHeaderJunk(const fs::path& path, const std::string& warning, int channels,
+                                     OIIO::TypeDesc type, cv::Mat* decoded) {
+  std::ifstream file(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const ReadBytes read = [&bytes](uint64_t offset, uint64_t size, std::string* out) {
+    *out = offset < bytes.size() ? bytes.substr(offset, size) : "";
+  };
+  const std::vector<JpegStrayBytes> junk = FindJpegHeaderStrayBytes(read);
+  if (junk.empty()) return warning;
+  std::string cleaned;
+  uint64_t kept_from = 0;
+  for (const JpegStrayBytes& run : junk) {
+    cleaned.append(bytes, kept_from, run.begin - kept_from);
+    kept_from = run.end;
+  }
+  cleaned.append(bytes, kept_from);
+  OIIO::Filesystem::IOMemReader proxy(cleaned.data(), cleaned.size());
+  std::string error;
+  const std::unique_ptr<OIIO::ImageInput> in = Open(path, &error, &proxy);
+  if (!in) return error;
+  if (in->spec().width != decoded->cols || in->spec().height != decoded->rows) {
+    return "its copy without the stray header bytes has another size";
+  }
+  if (!in->read_image(0, 0, 0, channels, type, decoded->data, OIIO::AutoStride,
+                      static_cast<OIIO::stride_t>(decoded->step[0]))) {
+    return OiioError(in.get());
+  }
+  std::string remaining = in->geterror();
+  in->close();
+  return remaining;
 }
 
 // OpenImageIO's writers write through this into a PendingFile, which keeps the first error.
@@ -278,9 +321,16 @@ IoStatus LoadImage(OpenedImage* opened, const LoadOptions& options, LoadedImage*
   // A decoder that papered over damage says so only here: libjpeg fills a truncated file with grey
   // and warns "Premature end of JPEG file".
   if (const std::string warning = in->geterror(); !warning.empty()) {
-    return IoStatus::Error(path.string() + ": cannot decode pixels (" + warning + ")");
+    const bool jpeg = std::string(in->format_name()) == "jpeg";
+    in->close();
+    const std::string damage =
+        jpeg ? WarningWithoutHeaderJunk(path, warning, channels, type, &decoded) : warning;
+    if (!damage.empty()) {
+      return IoStatus::Error(path.string() + ": cannot decode pixels (" + damage + ")");
+    }
+  } else {
+    in->close();
   }
-  in->close();
 
   double scale = options.scale;
   if (options.max_dimension > 0) {

@@ -12,40 +12,49 @@ constexpr uint8_t kStartOfImage = 0xD8, kEndOfImage = 0xD9, kStartOfScan = 0xDA;
 bool StandsAlone(uint8_t marker) { return marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7); }
 
 // The next marker at or after pos, as libjpeg's next_marker finds it: any bytes up to a 0xFF, any
-// fill 0xFF after it, and a 0xFF followed by 0 (a stuffed data byte) is not a marker. Sets *marker
-// and *at (the offset of its last 0xFF); false at the end of the file.
-bool NextMarker(const ReadBytes& read, uint64_t pos, uint8_t* marker, uint64_t* at) {
+// fill 0xFF after it, and a 0xFF followed by 0 (a stuffed data byte) is not a marker. Sets *marker,
+// *at (the offset of its last 0xFF) and *discarded, what libjpeg counts as extraneous on the way
+// (each byte but the fill, so two for a stuffed pair); false at the end of the file.
+bool NextMarker(const ReadBytes& read, uint64_t pos, uint8_t* marker, uint64_t* at,
+                uint64_t* discarded) {
   constexpr uint64_t kChunk = 4096;
   std::string chunk;
   bool after_ff = false;
+  *discarded = 0;
   for (uint64_t begin = pos;; begin += kChunk) {
     read(begin, kChunk, &chunk);
     if (chunk.empty()) return false;
     for (size_t k = 0; k < chunk.size(); ++k) {
       const uint8_t byte = static_cast<uint8_t>(chunk[k]);
-      if (after_ff && byte != 0xFF && byte != 0) {
+      if (!after_ff) {
+        after_ff = byte == 0xFF;
+        *discarded += !after_ff;
+      } else if (byte == 0) {
+        after_ff = false;
+        *discarded += 2;
+      } else if (byte != 0xFF) {
         *marker = byte;
         *at = begin + k - 1;
         return true;
       }
-      after_ff = byte == 0xFF;
     }
   }
 }
 
-}  // namespace
-
-bool ForEachJpegHeaderSegment(const ReadBytes& read,
-                              const std::function<bool(const JpegSegment&)>& visit) {
+// ForEachJpegHeaderSegment, which also passes to stray every run that libjpeg discards before a
+// marker, up to the first scan's SOS.
+bool WalkHeader(const ReadBytes& read, const std::function<bool(const JpegSegment&)>& visit,
+                const std::function<void(const JpegStrayBytes&)>& stray) {
   std::string head;
   read(0, 2, &head);
   if (head.size() < 2 || static_cast<uint8_t>(head[0]) != 0xFF ||
       static_cast<uint8_t>(head[1]) != kStartOfImage) {
     return false;
   }
-  uint64_t pos = 2;
+  uint64_t pos = 2, discarded = 0;
   JpegSegment segment;
-  while (NextMarker(read, pos, &segment.marker, &segment.offset)) {
+  while (NextMarker(read, pos, &segment.marker, &segment.offset, &discarded)) {
+    if (discarded > 0 && stray) stray({segment.marker, discarded, pos, segment.offset});
     pos = segment.offset + 2;
     if (StandsAlone(segment.marker)) continue;
     if (segment.marker == kStartOfImage || segment.marker == kEndOfImage ||
@@ -63,6 +72,21 @@ bool ForEachJpegHeaderSegment(const ReadBytes& read,
     pos += length;
   }
   return true;
+}
+
+}  // namespace
+
+bool ForEachJpegHeaderSegment(const ReadBytes& read,
+                              const std::function<bool(const JpegSegment&)>& visit) {
+  return WalkHeader(read, visit, nullptr);
+}
+
+std::vector<JpegStrayBytes> FindJpegHeaderStrayBytes(const ReadBytes& read) {
+  std::vector<JpegStrayBytes> found;
+  WalkHeader(
+      read, [](const JpegSegment&) { return true; },
+      [&found](const JpegStrayBytes& run) { found.push_back(run); });
+  return found;
 }
 
 std::string FindUnterminatedJpegName(const ReadBytes& read) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace plumb::io {
 
@@ -23,6 +24,19 @@ using ReadBytes = std::function<void(uint64_t offset, uint64_t size, std::string
 // false when the file does not start with SOI (0xFF 0xD8), without calling visit.
 bool ForEachJpegHeaderSegment(const ReadBytes& read,
                               const std::function<bool(const JpegSegment&)>& visit);
+
+// Bytes that belong to no segment, which libjpeg discards before a marker of the header (the first
+// scan's SOS included), warning "Corrupt JPEG data: N extraneous bytes before marker 0xXX" with
+// count N. They precede all pixel data, so the image decodes intact; but libjpeg reports only the
+// first warning of a decode, so one of these hides any later one.
+struct JpegStrayBytes {
+  uint8_t marker = 0;  // The marker they precede.
+  uint64_t count = 0;  // As libjpeg counts them (each byte but fill 0xFF before the marker).
+  uint64_t begin = 0;  // [begin, end): the run with that fill, up to the marker's last 0xFF.
+  uint64_t end = 0;
+};
+// Every such run in file order; empty for a clean header or a file that is no JPEG.
+std::vector<JpegStrayBytes> FindJpegHeaderStrayBytes(const ReadBytes& read);
 
 // Empty when every APP1, APP2 and APP13 payload holds its NUL-terminated name (Exif, XMP, ICC,
 // MPF and Photoshop segments all start with one); else which segment does not. OpenImageIO 2.4

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <thread>
@@ -214,6 +215,40 @@ TEST_F(ImageIoTest, UnreadableFilesNameTheFile) {
   bad.scale = 1.5;
   EXPECT_FALSE(bad.Check().empty());
   EXPECT_FALSE(LoadImage(dir_ / "text.jpg", bad, &image).ok);
+}
+
+// Bytes between header segments (some writers leave them) make libjpeg warn but touch no pixel:
+// the file loads as the clean one does. libjpeg reports only the first warning, so damage behind
+// such bytes (here the file is cut) must still be found and named.
+TEST_F(ImageIoTest, StrayBytesBetweenJpegHeaderSegmentsLoadDamageBehindThemDoesNot) {
+  const fs::path clean_path = dir_ / "clean.jpg";
+  ASSERT_TRUE(WriteImage(clean_path, Gradient(64, 48, 1.0f), WriteOptions()).ok);
+  std::string bytes;
+  {
+    std::ifstream file(clean_path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+  const size_t tables = bytes.find("\xFF\xDB"), scan = bytes.find("\xFF\xDA");
+  ASSERT_NE(tables, std::string::npos);
+  ASSERT_NE(scan, std::string::npos);
+  ASSERT_LT(tables, scan);
+  const std::string stray = bytes.substr(0, tables) + "pad" + bytes.substr(tables, scan - tables) +
+                            std::string("\0\xFF\xFF", 3) + bytes.substr(scan);
+  const fs::path stray_path = dir_ / "stray.jpg", cut_path = dir_ / "stray_cut.jpg";
+  std::ofstream(stray_path, std::ios::binary) << stray;
+  const size_t stray_scan = stray.find("\xFF\xDA");  // Cut in the middle of the scan.
+  std::ofstream(cut_path, std::ios::binary)
+      << stray.substr(0, stray_scan + (stray.size() - stray_scan) / 2);
+
+  LoadedImage clean, padded, cut;
+  ASSERT_TRUE(LoadImage(clean_path, LoadOptions(), &clean).ok);
+  const IoStatus s = LoadImage(stray_path, LoadOptions(), &padded);
+  ASSERT_TRUE(s.ok) << s.error;
+  EXPECT_EQ(MaxAbsDiff(padded.pixels, clean.pixels), 0.0);
+  const IoStatus damaged = LoadImage(cut_path, LoadOptions(), &cut);
+  EXPECT_FALSE(damaged.ok);
+  EXPECT_NE(damaged.error.find(cut_path.string()), std::string::npos) << damaged.error;
+  EXPECT_NE(damaged.error.find("Premature end of JPEG file"), std::string::npos) << damaged.error;
 }
 
 // One open serves the header and the pixels: the same as LoadImage by path, and the file is closed

@@ -108,6 +108,31 @@ TEST(JpegSegmentsTest, BogusLengthsAndOtherFormatsEndTheWalk) {
   EXPECT_TRUE(jpeg);
 }
 
+// Counted as libjpeg's warning counts them: each byte but the fill before the marker, two for a
+// stuffed 0xFF 0x00; runs after the first scan began are not the header's.
+TEST(JpegSegmentsTest, StrayBytesBeforeHeaderMarkersAreCountedAsLibjpegWarns) {
+  const std::string app0 = Segment(0xE0, std::string("JFIF\0", 5));
+  const std::string dqt = Segment(0xDB, std::string(65, '\x01'));
+  const std::string sos = Segment(0xDA, "scan");
+  const std::string before_dqt("ab\xFF\xFF", 4), before_sos("\xFF\x00x", 3);
+  const std::string file = kSoi + app0 + before_dqt + dqt + before_sos + sos + "junk" +
+                           Segment(0xC4, "more tables") + "\xFF\xD9";
+  const std::vector<JpegStrayBytes> runs = FindJpegHeaderStrayBytes(FromMemory(file));
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].marker, 0xDB);
+  EXPECT_EQ(runs[0].count, 2u);  // The fill is not counted,
+  EXPECT_EQ(runs[0].begin, 2u + app0.size());
+  // but goes with the run, up to the marker's own 0xFF.
+  EXPECT_EQ(runs[0].end, runs[0].begin + before_dqt.size());
+  EXPECT_EQ(runs[1].marker, 0xDA);
+  EXPECT_EQ(runs[1].count, 3u);
+  EXPECT_EQ(runs[1].begin, runs[0].end + dqt.size());
+  EXPECT_EQ(runs[1].end, runs[1].begin + before_sos.size());
+
+  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromMemory(kSoi + app0 + dqt + sos)).empty());
+  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromMemory("\x89PNG\r\n\x1A\n")).empty());
+}
+
 TEST(JpegSegmentsTest, NamedSegmentsWithoutANulAreFound) {
   // Real segments' names end in a NUL: Exif, XMP, ICC profile, Photoshop.
   const std::string good = kSoi + Segment(0xE1, kExif) +
