@@ -69,7 +69,7 @@ IoStatus CommitTemporary(const std::filesystem::path& temporary,
 IoStatus WriteFileAtomically(const std::filesystem::path& path, const std::string& contents,
                              bool overwrite);
 
-// Reads a whole (small) text file.
+// Reads a whole file (byte for byte: text or not).
 IoStatus ReadTextFile(const std::filesystem::path& path, std::string* contents);
 
 }  // namespace plumb::io

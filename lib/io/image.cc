@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <iterator>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <system_error>
@@ -115,12 +114,9 @@ std::unique_ptr<OIIO::ImageInput> Open(const fs::path& path, std::string* error,
 // they are gone is damage. Empty when the copy decodes clean.
 std::string WarningWithoutHeaderJunk(const fs::path& path, const std::string& warning, int channels,
                                      OIIO::TypeDesc type, cv::Mat* decoded) {
-  std::ifstream file(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  const ReadBytes read = [&bytes](uint64_t offset, uint64_t size, std::string* out) {
-    *out = offset < bytes.size() ? bytes.substr(offset, size) : "";
-  };
-  const std::vector<JpegStrayBytes> junk = FindJpegHeaderStrayBytes(read);
+  std::string bytes;
+  if (const IoStatus read = ReadTextFile(path, &bytes); !read.ok) return read.error;
+  const std::vector<JpegStrayBytes> junk = FindJpegHeaderStrayBytes(FromBytes(bytes));
   if (junk.empty()) return warning;
   std::string cleaned;
   uint64_t kept_from = 0;

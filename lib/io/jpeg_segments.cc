@@ -76,6 +76,12 @@ bool WalkHeader(const ReadBytes& read, const std::function<bool(const JpegSegmen
 
 }  // namespace
 
+ReadBytes FromBytes(const std::string& bytes) {
+  return [&bytes](uint64_t offset, uint64_t size, std::string* out) {
+    *out = offset < bytes.size() ? bytes.substr(offset, size) : "";
+  };
+}
+
 bool ForEachJpegHeaderSegment(const ReadBytes& read,
                               const std::function<bool(const JpegSegment&)>& visit) {
   return WalkHeader(read, visit, nullptr);

@@ -18,6 +18,8 @@ struct JpegSegment {
 
 // Reads bytes [offset, offset + size) of the file into *out, fewer where the file ends.
 using ReadBytes = std::function<void(uint64_t offset, uint64_t size, std::string* out)>;
+// Reads from bytes held in memory (which must outlive the reader).
+ReadBytes FromBytes(const std::string& bytes);
 
 // Calls visit for each segment with a length field (not the markers that stand alone) until visit
 // returns false, the scan or the end of the image begins, or the bytes stop being JPEG. Returns

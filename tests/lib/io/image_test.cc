@@ -11,11 +11,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "lib/io/atomic_file.h"
 
 namespace plumb::io {
 namespace {
@@ -224,10 +225,7 @@ TEST_F(ImageIoTest, StrayBytesBetweenJpegHeaderSegmentsLoadDamageBehindThemDoesN
   const fs::path clean_path = dir_ / "clean.jpg";
   ASSERT_TRUE(WriteImage(clean_path, Gradient(64, 48, 1.0f), WriteOptions()).ok);
   std::string bytes;
-  {
-    std::ifstream file(clean_path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-  }
+  ASSERT_TRUE(ReadTextFile(clean_path, &bytes).ok);
   const size_t tables = bytes.find("\xFF\xDB"), scan = bytes.find("\xFF\xDA");
   ASSERT_NE(tables, std::string::npos);
   ASSERT_NE(scan, std::string::npos);

@@ -26,15 +26,9 @@ std::string Segment(uint8_t marker, const std::string& payload) {
 const std::string kSoi("\xFF\xD8", 2);
 const std::string kExif("Exif\0\0MM", 8);
 
-ReadBytes FromMemory(const std::string& bytes) {
-  return [&bytes](uint64_t offset, uint64_t size, std::string* out) {
-    *out = offset < bytes.size() ? bytes.substr(offset, size) : "";
-  };
-}
-
 std::vector<JpegSegment> Segments(const std::string& bytes, bool* is_jpeg = nullptr) {
   std::vector<JpegSegment> segments;
-  const bool jpeg = ForEachJpegHeaderSegment(FromMemory(bytes), [&](const JpegSegment& s) {
+  const bool jpeg = ForEachJpegHeaderSegment(FromBytes(bytes), [&](const JpegSegment& s) {
     segments.push_back(s);
     return true;
   });
@@ -117,7 +111,7 @@ TEST(JpegSegmentsTest, StrayBytesBeforeHeaderMarkersAreCountedAsLibjpegWarns) {
   const std::string before_dqt("ab\xFF\xFF", 4), before_sos("\xFF\x00x", 3);
   const std::string file = kSoi + app0 + before_dqt + dqt + before_sos + sos + "junk" +
                            Segment(0xC4, "more tables") + "\xFF\xD9";
-  const std::vector<JpegStrayBytes> runs = FindJpegHeaderStrayBytes(FromMemory(file));
+  const std::vector<JpegStrayBytes> runs = FindJpegHeaderStrayBytes(FromBytes(file));
   ASSERT_EQ(runs.size(), 2u);
   EXPECT_EQ(runs[0].marker, 0xDB);
   EXPECT_EQ(runs[0].count, 2u);  // The fill is not counted,
@@ -129,8 +123,8 @@ TEST(JpegSegmentsTest, StrayBytesBeforeHeaderMarkersAreCountedAsLibjpegWarns) {
   EXPECT_EQ(runs[1].begin, runs[0].end + dqt.size());
   EXPECT_EQ(runs[1].end, runs[1].begin + before_sos.size());
 
-  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromMemory(kSoi + app0 + dqt + sos)).empty());
-  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromMemory("\x89PNG\r\n\x1A\n")).empty());
+  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromBytes(kSoi + app0 + dqt + sos)).empty());
+  EXPECT_TRUE(FindJpegHeaderStrayBytes(FromBytes("\x89PNG\r\n\x1A\n")).empty());
 }
 
 TEST(JpegSegmentsTest, NamedSegmentsWithoutANulAreFound) {
@@ -140,19 +134,19 @@ TEST(JpegSegmentsTest, NamedSegmentsWithoutANulAreFound) {
                            Segment(0xE2, std::string("ICC_PROFILE\0\x01\x01", 14)) +
                            Segment(0xED, std::string("Photoshop 3.0\0", 14)) +
                            Segment(0xFE, "a comment needs none");
-  EXPECT_EQ(FindUnterminatedJpegName(FromMemory(good)), "");
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(good)), "");
 
   const std::string app1 =
       kSoi + Segment(0xE0, std::string("JFIF\0", 5)) + Segment(0xE1, "http://ns.adobe.com666");
-  EXPECT_EQ(FindUnterminatedJpegName(FromMemory(app1)),
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(app1)),
             "its APP1 segment at byte 11 has no NUL-terminated name");
-  EXPECT_EQ(FindUnterminatedJpegName(FromMemory(kSoi + Segment(0xED, ""))),
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(kSoi + Segment(0xED, ""))),
             "its APP13 segment at byte 2 has no NUL-terminated name");
-  EXPECT_EQ(FindUnterminatedJpegName(FromMemory(kSoi + Segment(0xE2, "ICC_PROFILE"))),
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(kSoi + Segment(0xE2, "ICC_PROFILE"))),
             "its APP2 segment at byte 2 has no NUL-terminated name");
   // Cut before its NUL by the end of the file: libjpeg pads the payload, still without one.
   const std::string cut = kSoi + Segment(0xE1, kExif);
-  EXPECT_EQ(FindUnterminatedJpegName(FromMemory(cut.substr(0, cut.size() - 4))),
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(cut.substr(0, cut.size() - 4))),
             "its APP1 segment at byte 2 has no NUL-terminated name");
 }
 
@@ -166,9 +160,9 @@ TEST(JpegSegmentsTest, RealCameraFilesHaveTheirNamesTerminated) {
     if (bytes.rfind(kSoi, 0) != 0) continue;
     ++jpegs;
     SCOPED_TRACE(entry.path().string());
-    EXPECT_EQ(FindUnterminatedJpegName(FromMemory(bytes)), "");
+    EXPECT_EQ(FindUnterminatedJpegName(FromBytes(bytes)), "");
     int app1 = 0;
-    ForEachJpegHeaderSegment(FromMemory(bytes), [&app1](const JpegSegment& s) {
+    ForEachJpegHeaderSegment(FromBytes(bytes), [&app1](const JpegSegment& s) {
       app1 += s.marker == 0xE1;
       return true;
     });
