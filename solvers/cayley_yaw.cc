@@ -55,33 +55,6 @@ bool ValidInput(const GravityPair& g, const Vec2* x1, const Vec2* x2, int count)
          IsRotation(g.R2_align);
 }
 
-poly::Poly<4> OnePointQuartic(const YawFamily& family, const Vec2& x1, const Vec2& x2, double alpha,
-                              double beta) {
-  const QuadVec Q = family.CayleyTimesAxis();
-  const ThirdRow row = MakeThirdRow(family, Q, x1, x2);
-  const Quad& N = row.N;
-  const Quad& D = row.D;
-  // z2 D = alpha D - beta N and (P + z1 Q) D = W = P D - N Q, so each row times D^2 is
-  // polynomial. W vanishes at s = +-i (P and Q are parallel there, N = k D), so the factor 1 + s^2
-  // comes out of W exactly and the quartic is a sum of products of quadratics.
-  const Quad z2D = alpha * D - beta * N;
-  const Quad wz = poly::DivideByOnePlusSquare(row.P.z * D - N * Q.z);
-  if (std::abs(x2.y()) >= std::abs(x2.x())) {
-    const Quad wy = poly::DivideByOnePlusSquare(row.P.y * D - N * Q.y);
-    return x2.y() * (D * wz) - z2D * wy;  // Row one: y2 m_z - z2 m_y.
-  }
-  const Quad wx = poly::DivideByOnePlusSquare(row.P.x * D - N * Q.x);
-  return z2D * wx - x2.x() * (D * wz);  // Row two: z2 m_x - x2 m_z.
-}
-
-Yaw IdentityYaw(const Vec3& r1, const Vec3& r2) {
-  const double c = r2.z() * r1.z() + r2.x() * r1.x();
-  const double s = r2.x() * r1.z() - r2.z() * r1.x();
-  const double norm = std::hypot(c, s);
-  if (!(norm > 0)) return {};
-  return {c / norm, s / norm};
-}
-
 void SecondCameraFit::Add(const Mat3& M, const Vec3& r1, const Vec2& x2) {
   const Vec3 m = M * r1;
   const double b = x2.squaredNorm();

@@ -170,15 +170,30 @@ inline bool DepthFromThirdRow(const Matrix& M, const Vec2& x1, const Vec2& x2, d
   return std::isfinite(*z1);
 }
 
-// One correspondence with z1 unknown and z2 = alpha + beta z1 (H1f(G), H1lambda(G)): the third row
-// gives z1 = -N/D; the better conditioned of rows one and two, times D^2, is a sextic in s with
-// the factor (1 + s^2), which leaves this quartic (built without it: see the definition).
-poly::Poly<4> OnePointQuartic(const YawFamily& family, const Vec2& x1, const Vec2& x2, double alpha,
-                              double beta);
+// Yaw about +y turning the horizontal part of u onto that of v (rays in the gravity frames, or
+// camera rays when both alignments are the identity): the arguments of z + i x differ by it. The
+// norm of (c, s) is a product of ray lengths, far from overflow: sqrt, not hypot.
+inline Yaw YawBetween(const Vec3& u, const Vec3& v) {
+  const double c = v.z() * u.z() + v.x() * u.x();
+  const double s = v.x() * u.z() - v.z() * u.x();
+  const double norm2 = c * c + s * s;
+  if (!(norm2 > 0)) return {};
+  const double inverse_norm = 1.0 / std::sqrt(norm2);
+  return {c * inverse_norm, s * inverse_norm};
+}
 
-// Yaw about +y taking the ray r1 to the direction of r2 when both alignments are the identity:
-// the arguments of z + i x differ by the yaw.
-Yaw IdentityYaw(const Vec3& r1, const Vec3& r2);
+// Ry(yaw) v.
+inline Vec3 TurnY(const Yaw& yaw, const Vec3& v) {
+  return Vec3(yaw.c * v.x() + yaw.s * v.z(), v.y(), yaw.c * v.z() - yaw.s * v.x());
+}
+// R2^T Ry(yaw) R1, a column at a time.
+inline Mat3 RelativeRotation(const GravityPair& g, const Yaw& yaw) {
+  Mat3 M;
+  for (int j = 0; j < 3; ++j) {
+    M.col(j).noalias() = g.R2_align.transpose() * TurnY(yaw, g.R1_align.col(j));
+  }
+  return M;
+}
 
 // A solution whose sample rays disagree by more than this angle (radians) fails the redundant
 // equation of the over-determined minimal problems and is geometrically infeasible.

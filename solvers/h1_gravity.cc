@@ -18,7 +18,7 @@ PLUMB_HOT_PATH int h1_gravity(const GravityPair& g, const Vec2& x1, const Vec2& 
   cayley::Yaw yaws[cayley::kMaxYaws];
   int count = 0;
   if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {
-    yaws[count++] = cayley::IdentityYaw(r1, r2);  // Sec. 3.5: the minimiser in closed form.
+    yaws[count++] = cayley::YawBetween(r1, r2);  // Sec. 3.5: the minimiser in closed form.
   } else {
     const auto build = [&](const cayley::YawFamily& f) {
       const cayley::QuadVec m = f.CayleyTimes(r1);

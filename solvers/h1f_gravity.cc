@@ -1,6 +1,8 @@
 #include "solvers/h1f_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/elevation.h"
+#include "solvers/poly/closed_form.h"
 #include "solvers/poly/hot_path.h"
 
 namespace plumb {
@@ -28,8 +30,8 @@ PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   if (!(scale > 0)) return 0;
   const double inverse_scale = 1.0 / scale;  // One division for all four coordinates.
   const Vec2 x1 = x1_px * inverse_scale, x2 = x2_px * inverse_scale;
-  const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  const auto emit = [&](const cayley::Yaw& yaw, const Mat3& M, double f) {
+  const auto emit = [&](const cayley::Yaw& yaw, double f) {
+    const Mat3 M = cayley::RelativeRotation(g, yaw);
     if (!cayley::RaysAgree(M, Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f))) return;
     cayley::EmitModel(M, yaw, f * scale, f * scale, 0, 0, out);
   };
@@ -37,20 +39,21 @@ PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {
     double f;
     if (SolveIdentity(x1, x2, &f)) {
-      const cayley::Yaw yaw = cayley::IdentityYaw(Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f));
-      emit(yaw, family.At(yaw), f);
+      emit(cayley::YawBetween(Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f)), f);
     }
     return out->size;
   }
-  const auto build = [&](const cayley::YawFamily& f) {
-    return cayley::OnePointQuartic(f, x1, x2, /*alpha=*/0.0, /*beta=*/1.0);
-  };
-  cayley::Yaw yaws[cayley::kMaxYaws];
-  const int count = cayley::CayleyYaws<4>(family, build, yaws);
+  // Equal elevations in f; the yaw follows from the horizontal parts of the gravity-frame rays.
+  const elevation::Depth depth{0.0, 1.0};
+  const poly::Poly<4> quartic = elevation::Quartic(g, x1, x2, depth, depth);
+  double roots[4];
+  const int count = poly::SolveQuartic(quartic.c.data(), roots);
   for (int i = 0; i < count; ++i) {
-    const Mat3 M = family.At(yaws[i]);
-    double f;
-    if (cayley::DepthFromThirdRow(M, x1, x2, &f) && f > 0) emit(yaws[i], M, f);
+    const double f = roots[i];
+    if (!(f > 0)) continue;
+    const Vec3 u = g.R1_align * Vec3(x1.x(), x1.y(), f), v = g.R2_align * Vec3(x2.x(), x2.y(), f);
+    if (u.y() * v.y() < 0) continue;  // Opposite elevations: a root of the squaring.
+    emit(cayley::YawBetween(u, v), f);
   }
   return out->size;
 }

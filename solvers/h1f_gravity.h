@@ -1,6 +1,7 @@
 // H1f(G): common unknown focal f1 = f2 = f, no distortion, one correspondence.
-// Equation: row 3 of r2 x (R2^T Ry~(s) R1 r1) gives f = -N(s)/D(s); row 1 (or 2) times D^2 is a
-//   sextic in s with the factor 1 + s^2, leaving a quartic (Ding et al., ICCV 2021, Sec. 3.2).
+// Equation: equal elevations of u = R1 [x1, y1, f] and v = R2 [x2, y2, f], (u_y^2 |v|^2 =
+//   v_y^2 |u|^2, a quartic in f), then the yaw from their horizontal parts (problem of Ding et
+//   al., ICCV 2021, Sec. 3.2; this elimination is ours: docs/solvers.md).
 // Normalisation: pixels divided by the largest coordinate of the correspondence.
 #pragma once
 

@@ -1,6 +1,8 @@
 #include "solvers/h1l_gravity.h"
 
 #include "solvers/cayley_yaw.h"
+#include "solvers/elevation.h"
+#include "solvers/poly/closed_form.h"
 #include "solvers/poly/hot_path.h"
 
 namespace plumb {
@@ -35,14 +37,8 @@ PLUMB_HOT_PATH int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   if (!(a > 1e-12)) return 0;
   const double lambda_from_mu =
       g.distortion_scale_px * g.distortion_scale_px * (inverse_f1 * inverse_f1);
-  const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  const auto rays = [&](double mu, Vec3* r1, Vec3* r2) {
-    *r1 = Vec3(x1.x(), x1.y(), 1.0 + mu * a);
-    *r2 = Vec3(x2.x(), x2.y(), phi * (1.0 + mu * b));
-  };
-  const auto emit = [&](const cayley::Yaw& yaw, const Mat3& M, double mu) {
-    Vec3 r1, r2;
-    rays(mu, &r1, &r2);
+  const auto emit = [&](const cayley::Yaw& yaw, double mu, const Vec3& r1, const Vec3& r2) {
+    const Mat3 M = cayley::RelativeRotation(g, yaw);
     if (!cayley::RaysAgree(M, r1, r2)) return;
     cayley::EmitModel(M, yaw, f1, f2, mu * lambda_from_mu, mu * lambda_from_mu, out);
   };
@@ -51,27 +47,28 @@ PLUMB_HOT_PATH int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
     double mu[2];
     const int n = SolveIdentity(x1, x2, phi, mu);
     for (int i = 0; i < n; ++i) {
-      Vec3 r1, r2;
-      rays(mu[i], &r1, &r2);
-      const cayley::Yaw yaw = cayley::IdentityYaw(r1, r2);
-      emit(yaw, family.At(yaw), mu[i]);
+      const Vec3 r1(x1.x(), x1.y(), 1.0 + mu[i] * a), r2(x2.x(), x2.y(), phi * (1.0 + mu[i] * b));
+      emit(cayley::YawBetween(r1, r2), mu[i], r1, r2);
     }
     return out->size;
   }
-  // z1 = 1 + mu a and z2 = phi (1 + mu b) give z2 = phi (1 - b / a) + phi (b / a) z1.
+  // Equal elevations in z1, with z2 = phi (1 - b / a) + phi (b / a) z1: mu's quartic has four
+  // times as many roots spread over 2^8 (poly::SolveQuartic splits those), z1 = 1 being the
+  // distortion-free depth. The yaw follows from the horizontal parts of the gravity-frame rays.
   const double inverse_a = 1.0 / a;
-  const double beta = phi * b * inverse_a, alpha = phi - beta;
-  const auto build = [&](const cayley::YawFamily& f) {
-    return cayley::OnePointQuartic(f, x1, x2, alpha, beta);
-  };
-  cayley::Yaw yaws[cayley::kMaxYaws];
-  const int count = cayley::CayleyYaws<4>(family, build, yaws);
+  const double beta = phi * b * inverse_a;
+  const elevation::Depth free_depth1{0.0, 1.0}, depth2_from_z1{phi - beta, beta};
+  const poly::Poly<4> quartic = elevation::Quartic(g, x1, x2, free_depth1, depth2_from_z1);
+  double z1[4];
+  const int count = poly::SolveQuartic(quartic.c.data(), z1);
   for (int i = 0; i < count; ++i) {
-    // Most roots put a ray behind a camera: z1 and z2 reject them before the rotation is built.
-    double z1;
-    if (!cayley::DepthFromThirdRow(family.TopRowsAt(yaws[i]), x1, x2, &z1)) continue;
-    if (!(z1 > 0) || !(alpha + beta * z1 > 0)) continue;
-    emit(yaws[i], family.At(yaws[i]), (z1 - 1.0) * inverse_a);
+    // Most roots put a ray behind a camera: the depths reject them before the rotation is built.
+    const double z2 = depth2_from_z1.At(z1[i]);
+    if (!(z1[i] > 0) || !(z2 > 0)) continue;
+    const Vec3 r1(x1.x(), x1.y(), z1[i]), r2(x2.x(), x2.y(), z2);
+    const Vec3 u = g.R1_align * r1, v = g.R2_align * r2;
+    if (u.y() * v.y() < 0) continue;  // Opposite elevations: a root of the squaring.
+    emit(cayley::YawBetween(u, v), (z1[i] - 1.0) * inverse_a, r1, r2);
   }
   return out->size;
 }

@@ -85,7 +85,7 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
     double f1, f2;
     if (SolveIdentity(x1, x2, &f1, &f2)) {
       const Vec3 r1(x1[0].x(), x1[0].y(), f1), r2(x2[0].x(), x2[0].y(), f2);
-      const cayley::Yaw yaw = cayley::IdentityYaw(r1, r2);
+      const cayley::Yaw yaw = cayley::YawBetween(r1, r2);
       emit(yaw, family.At(yaw), f1, f2);
     }
     return out->size;

@@ -7,6 +7,8 @@ namespace plumb {
 namespace {
 
 using cayley::Quad;
+using cayley::RelativeRotation;
+using cayley::TurnY;
 using cayley::Yaw;
 
 // n . Ry~(s) u as a quadratic in s, with Ry~ = (1 + s^2) Ry = [1-s^2 0 2s; 0 1+s^2 0; -2s 0 1-s^2].
@@ -15,11 +17,6 @@ Quad YawForm(const Vec3& n, const Vec3& u) {
   Quad q;
   q.c = {d, 2.0 * (n.x() * u.z() - n.z() * u.x()), 2.0 * n.y() * u.y() - d};
   return q;
-}
-
-// Ry(yaw) v.
-Vec3 TurnY(const Yaw& yaw, const Vec3& v) {
-  return Vec3(yaw.c * v.x() + yaw.s * v.z(), v.y(), yaw.c * v.z() - yaw.s * v.x());
 }
 
 // The sample in the two gravity frames, where Ry(yaw) is all that is left of the rotation. Ray j
@@ -62,15 +59,6 @@ struct Turned {
 };
 Turned Turn(const Sample& sample, const Yaw& yaw) {
   return {yaw, {TurnY(yaw, sample.P[0]), TurnY(yaw, sample.P[1])}, TurnY(yaw, sample.axis1)};
-}
-
-// R2^T Ry(yaw) R1, a column at a time.
-Mat3 RelativeRotation(const GravityPair& g, const Yaw& yaw) {
-  Mat3 M;
-  for (int j = 0; j < 3; ++j) {
-    M.col(j).noalias() = g.R2_align.transpose() * TurnY(yaw, g.R1_align.col(j));
-  }
-  return M;
 }
 
 struct FocalTau {
@@ -191,7 +179,7 @@ PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const
       const double f = solutions[i].f, tau = solutions[i].tau;
       const Vec3 r1(x1[0].x(), x1[0].y(), f + tau * a[0]);
       const Vec3 r2(x2[0].x(), x2[0].y(), f + tau * b[0]);
-      emit(Turn(sample, cayley::IdentityYaw(r1, r2)), f, tau);
+      emit(Turn(sample, cayley::YawBetween(r1, r2)), f, tau);
     }
     return out->size;
   }

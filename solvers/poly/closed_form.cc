@@ -1,5 +1,6 @@
 #include "solvers/poly/closed_form.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,16 @@ constexpr double kDropTolerance = 1e-14;
 // exact splitting (SolveSplit): depressing a polynomial with a huge root turns its small roots
 // into a cluster and loses them.
 constexpr double kGapBits = 12.0;
+
+// The depression's error on the smallest roots grows with the whole spread of root magnitudes
+// (about eps (R / r)^(N - 1), R and r the largest and smallest), not with the widest single gap:
+// a quartic with roots 1, 1.001, 2^9 and 2^18 has no 12-bit gap yet loses the close pair to it
+// (half of such pairs beyond a 12-bit spread). From a spread of kSpreadBits a quartic is split at
+// its widest gap once that reaches kMinSplitGapBits, below which the splitting sweeps would
+// converge too slowly. Cubics keep their pairs at any spread (the trigonometric form of three
+// real roots is stable), so the rule is the quartic's only.
+constexpr double kSpreadBits = 8.0;
+constexpr double kMinSplitGapBits = 4.0;
 
 // A Newton step smaller than this (relative) has converged: the next would be of its square.
 constexpr double kConvergedStep = 0x1p-30;
@@ -70,13 +81,16 @@ constexpr double kInverse[] = {0.0,     1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4,
 // than 2^up with up = min_{l > j} (L_j - L_l) / (l - j), those below no larger than 2^down with
 // down = max_{k < j} (L_k - L_j) / (j - k); the gap is up - down (in bits).
 struct Shape {
-  int degree;  // After dropping negligible top coefficients.
-  int split;   // 0, or the index at which the roots separate by at least kGapBits.
+  int degree;       // After dropping negligible top coefficients.
+  int split;        // 0, or the index at which the roots separate (see kGapBits and kSpreadBits)...
+  double gap_bits;  // ...and by how much.
 };
 
 // Fast sufficient test that AnalyzeShape would find nothing: every coefficient non-zero, the
-// leading one not negligible, and no local concavity 2 L_j - L_{j-1} - L_{j+1} of the exponents
-// reaching kGapBits (it bounds the gap at j from above). True for almost every input.
+// leading one not negligible, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the exponents
+// reaching kGapBits (it bounds the gap at j from above) and, for a quartic, a spread below
+// kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers).
+// True for almost every input.
 template <int N>
 bool Balanced(const double* p) {
   if (!(std::abs(p[N]) > 2.0 * kDropTolerance)) return false;  // max |p_i| < 2.
@@ -89,12 +103,20 @@ bool Balanced(const double* p) {
   for (int j = 1; j < N; ++j) {
     balanced &= 2 * log_mag[j] - log_mag[j - 1] - log_mag[j + 1] < static_cast<int>(kGapBits);
   }
+  if constexpr (N == 4) {
+    const int* L = log_mag;
+    const int largest =
+        std::max({12 * (L[3] - L[4]), 6 * (L[2] - L[4]), 4 * (L[1] - L[4]), 3 * (L[0] - L[4])});
+    const int smallest =
+        std::min({12 * (L[0] - L[1]), 6 * (L[0] - L[2]), 4 * (L[0] - L[3]), 3 * (L[0] - L[4])});
+    balanced &= largest - smallest < 12 * static_cast<int>(kSpreadBits);
+  }
   return balanced;
 }
 
 template <int N>
 Shape AnalyzeShape(const double* p) {
-  if (Balanced<N>(p)) return {N, 0};
+  if (Balanced<N>(p)) return {N, 0, 0.0};
   double log_mag[N + 1];
   for (int k = 0; k <= N; ++k) log_mag[k] = Log2Magnitude(p[k]);
   double gap[N];
@@ -112,14 +134,21 @@ Shape AnalyzeShape(const double* p) {
   for (int j = N - 1; j >= 0; --j) {
     top = Max(top, std::abs(p[j + 1]));
     if (top > kDropTolerance * max_abs) break;
-    if (gap[j] >= kGapBits) return {j, 0};
+    // Degree zero only for exact zeros: with no roots below, j = 0 has an infinite gap, and
+    // x^3 - r^3 with |r| > 5e4 would lose its root to the first condition alone.
+    if (gap[j] >= kGapBits && (j > 0 || top == 0.0)) return {j, 0, 0.0};
   }
-  Shape shape{N, 0};
-  double widest = kGapBits;
+  // log2 of the largest and the smallest root magnitude, for the spread.
+  double largest = -1e9, smallest = 1e9;
+  for (int k = 0; k < N; ++k) largest = Max(largest, (log_mag[k] - log_mag[N]) * kInverse[N - k]);
+  for (int l = 1; l <= N; ++l) smallest = Min(smallest, (log_mag[0] - log_mag[l]) * kInverse[l]);
+  Shape shape{N, 0, 0.0};
+  double widest = N == 4 && largest - smallest >= kSpreadBits ? kMinSplitGapBits : kGapBits;
   for (int j = 1; j < N; ++j) {
     if (gap[j] >= widest) {
       widest = gap[j];
       shape.split = j;
+      shape.gap_bits = widest;
     }
   }
   return shape;
@@ -262,6 +291,23 @@ int QuadraticRoots(const double* p, double* roots) {
   return 2;
 }
 
+// Cube root without libm's (which goes through frexp and ldexp, about 100 instructions, and is
+// off by up to 3.2 ulp). The exponent divided by three in the bits gives a^(-1/3) within 3.5%;
+// three division-free Newton steps y <- y (4 - a y^3) / 3 (error -2 e^2 each) reach 3e-10, and
+// one Newton step on t^3 = a from t = a y^2 ends within 0.95 ulp (against cbrtl). Zero,
+// subnormal and non-finite inputs go to libm.
+inline double Cbrt(double x) {
+  const double a = std::abs(x);
+  if (!(a >= std::numeric_limits<double>::min()) || !(a <= std::numeric_limits<double>::max())) {
+    return std::cbrt(x);
+  }
+  constexpr std::uint64_t kInverseCubeRootBits = 0x553ef00000000000;
+  double y = std::bit_cast<double>(kInverseCubeRootBits - std::bit_cast<std::uint64_t>(a) / 3);
+  for (int step = 0; step < 3; ++step) y *= (4.0 - a * (y * y * y)) * kThird;
+  const double t = a * (y * y);
+  return std::copysign(t - (t * t * t - a) / (3.0 * (t * t)), x);
+}
+
 // Roots of the depressed cubic t^3 + 3 g t + 2 h, ascending, without polishing. With
 // D = h^2 + g^3 > 0 there is one real root (Cardano, cancellation-free form); *pair receives the
 // real part -t/2 of the complex pair so that the caller can test it for a double root. Otherwise
@@ -270,7 +316,7 @@ int DepressedCubic(double g, double h, double* t, double* pair) {
   const double disc = h * h + g * g * g;
   if (disc > 0.0) {
     // u^3 is the root of z^2 + 2 h z - g^3 of larger magnitude; the other cube root is -g / u.
-    const double u = std::cbrt(-h - std::copysign(std::sqrt(disc), h));
+    const double u = Cbrt(-h - std::copysign(std::sqrt(disc), h));
     t[0] = u - g / u;
     *pair = -0.5 * t[0];
     return 1;
@@ -312,7 +358,7 @@ double LargestCubicRoot(double a, double b, double c) {
   const double h = 0.5 * (c + shift * (2.0 * shift * shift - b));
   const double disc = h * h + g * g * g;
   if (disc > 0.0) {
-    const double u = std::cbrt(-h - std::copysign(std::sqrt(disc), h));
+    const double u = Cbrt(-h - std::copysign(std::sqrt(disc), h));
     return u - g / u - shift;
   }
   if (g >= 0.0) return -shift;
@@ -404,27 +450,37 @@ int SolveFactor(const double* factor, int degree, const double* p, double* roots
 // B(0) = 1. Starting from A = p[0..j], B = p[j..N] / p[j] (each off by about 2^-gap), alternate
 //   A <- p / B as a power series in x (dividing by a polynomial with large roots from below),
 //   B <- p / A by long division from the top (dividing by a polynomial with small roots),
-// both stable directions of deflation; each sweep gains about gap bits, so five reach rounding.
-// Each factor is then solved on its own, where no huge root spoils the depression.
+// both stable directions of deflation; each sweep gains about gap bits, so 60 / gap of them (five
+// at the 12-bit gap, fifteen at the 4-bit minimum) reach rounding. Each factor is then solved on
+// its own, where no huge root spoils the depression.
 template <int N>
-int SolveSplit(const double* p, int j, double* roots) {
-  const int m = N - j;
+int SolveSplit(const double* p, const Shape& shape, double* roots) {
+  const int j = shape.split, m = N - j;
+  const int sweeps = static_cast<int>(std::ceil(60.0 / Max(shape.gap_bits, kMinSplitGapBits)));
   double a[N + 1], b[N + 1];
   for (int k = 0; k <= m; ++k) b[k] = p[j + k] / p[j];
-  for (int sweep = 0; sweep < 5; ++sweep) {
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
     for (int k = 0; k <= j; ++k) {
       double v = p[k];
       for (int i = 1; i <= k && i <= m; ++i) v -= b[i] * a[k - i];
       a[k] = v;
     }
-    double r[N + 1], q[N + 1];
+    double r[N + 1], q[N + 1] = {};  // Zeroed: GCC cannot see that 0 < j < N.
     for (int k = 0; k <= N; ++k) r[k] = p[k];
+    const double inverse_lead = 1.0 / a[j];
     for (int k = m; k >= 0; --k) {
-      q[k] = r[k + j] / a[j];
+      q[k] = r[k + j] * inverse_lead;
       for (int i = 0; i <= j; ++i) r[k + i] -= q[k] * a[i];
     }
     if (q[0] == 0.0 || !std::isfinite(q[0])) break;
-    for (int k = 0; k <= m; ++k) b[k] = q[k] / q[0];
+    const double inverse_constant = 1.0 / q[0];
+    bool changed = false;
+    for (int k = 1; k <= m; ++k) {
+      const double next = q[k] * inverse_constant;
+      changed |= next != b[k];
+      b[k] = next;
+    }
+    if (!changed) break;  // A fixed point: further sweeps repeat it.
   }
   int n = SolveFactor<N>(a, j, p, roots);
   n += SolveFactor<N>(b, m, p, roots + n);
@@ -451,7 +507,7 @@ PLUMB_HOT_PATH int SolveCubic(const double c[4], double roots[3]) {
   if (!Normalize<3>(c, p)) return 0;
   const Shape shape = AnalyzeShape<3>(p);
   if (shape.degree < 3) return SolveDropped<3>(p, shape.degree, roots);
-  if (shape.split > 0) return SolveSplit<3>(p, shape.split, roots);
+  if (shape.split > 0) return SolveSplit<3>(p, shape, roots);
   // Monic x^3 + a x^2 + b x + d, depressed by x = t - a/3 to t^3 + 3 g t + 2 h.
   const double a = p[2] / p[3], b = p[1] / p[3], d = p[0] / p[3];
   const double shift = a * kThird;
@@ -477,7 +533,7 @@ PLUMB_HOT_PATH int SolveQuartic(const double c[5], double roots[4]) {
   if (!Normalize<4>(c, p)) return 0;
   const Shape shape = AnalyzeShape<4>(p);
   if (shape.degree < 4) return SolveDropped<4>(p, shape.degree, roots);
-  if (shape.split > 0) return SolveSplit<4>(p, shape.split, roots);
+  if (shape.split > 0) return SolveSplit<4>(p, shape, roots);
   // Monic x^4 + a x^3 + b x^2 + cc x + d, depressed by x = y - a/4 to y^4 + P y^2 + Q y + R.
   const double inv = 1.0 / p[4];
   const double a = p[3] * inv, b = p[2] * inv, cc = p[1] * inv, d = p[0] * inv;

@@ -66,18 +66,4 @@ Poly<N - 1> Derivative(const Poly<N>& p) {
   return out;
 }
 
-// Quotient of p by (1 + x^2), the factor that the Cayley parameterisation leaves in every
-// elimination polynomial (s = +-i makes Ry rank one). The remainder, zero up to rounding, is
-// dropped; dividing from the top keeps the error absolute in max|c|.
-template <int N>
-Poly<N - 2> DivideByOnePlusSquare(const Poly<N>& p) {
-  static_assert(N >= 2);
-  Poly<N - 2> q;
-  for (int k = N; k >= 2; --k) {
-    const double above = (k <= N - 2) ? q.c[k] : 0.0;
-    q.c[k - 2] = p.c[k] - above;
-  }
-  return q;
-}
-
 }  // namespace plumb::poly

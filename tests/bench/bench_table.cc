@@ -50,8 +50,10 @@ int RunWithTargets(int argc, char** argv, const std::string& title,
     const double median = collector.MedianOf(t.benchmark, t.real_time);
     const std::string unit = collector.UnitOf(t.benchmark);
     char target_text[64] = "-", ratio_text[64] = "-", median_text[64] = "not run";
-    if (t.target > 0)
-      std::snprintf(target_text, sizeof target_text, "<= %.0f %s", t.target, unit.c_str());
+    if (t.target > 0) {  // A benchmark that did not run has no unit to print.
+      std::snprintf(target_text, sizeof target_text, "<= %.0f%s%s", t.target,
+                    unit.empty() ? "" : " ", unit.c_str());
+    }
     if (std::isfinite(median)) {
       std::snprintf(median_text, sizeof median_text, "%.1f %s (%s)", median, unit.c_str(),
                     t.real_time ? "wall" : "cpu");

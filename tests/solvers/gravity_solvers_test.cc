@@ -117,6 +117,19 @@ std::vector<SpecialCase> SpecialCases() {
          o->roll1_deg = o->pitch1_deg = o->roll2_deg = o->pitch2_deg = 0.0;
          o->alignment = K::kMinimal;
        }},
+      // Equal gravity in both cameras: the equal-elevation quartic of H1f(G) and H1lambda(G)
+      // loses its leading term (f or mu at infinity) exactly, or nearly.
+      {"same_gravity_both",
+       [](auto* o) {
+         o->roll1_deg = o->roll2_deg = 7.0;
+         o->pitch1_deg = o->pitch2_deg = 12.0;
+       }},
+      {"pitch_differs_by_1e-7_deg",
+       [](auto* o) {
+         o->roll1_deg = o->roll2_deg = -4.0;
+         o->pitch1_deg = 20.0;
+         o->pitch2_deg = 20.0 + 1e-7;
+       }},
       {"euler_roll_pitch", [](auto* o) { o->alignment = K::kRollPitch; }},
       {"euler_roll_first", [](auto* o) { o->alignment = K::kRollFirst; }},
       {"minimal_rotation", [](auto* o) { o->alignment = K::kMinimal; }},

@@ -282,6 +282,56 @@ TEST(SolveCubicTest, NearlyRealComplexPairIsNotARoot) {
   EXPECT_TRUE(RootsMatch(found, n, {3.0}, 1e-12));
 }
 
+TEST(SolveCubicTest, OneRealRootAtEveryScale) {
+  // (x - r)(x^2 + r x + r^2) = x^3 - r^3 and a pair of random width: the Cardano branch, whose
+  // cube root is taken by bits and Newton steps, from 2^-160 to 2^160 (the discriminant is formed
+  // in sixth powers of the roots, which stay normal there).
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> mantissa(1.0, 2.0), width(0.5, 3.0);
+  for (int e = -160; e <= 160; ++e) {
+    const double r = std::ldexp(mantissa(rng), e) * (e % 2 ? -1.0 : 1.0);
+    double found[3];
+    const double pure[4] = {-r * r * r, 0.0, 0.0, 1.0};
+    int n = SolveCubic(pure, found);
+    ASSERT_TRUE(RootsMatch(found, n, {r}, 1e-15 * std::min(1.0, std::abs(r))))
+        << "x^3 - r^3, r " << r;
+    n = SolveCubic(Expand({r}, {Complex(-0.5 * r, width(rng) * std::abs(r))}).data(), found);
+    ASSERT_TRUE(RootsMatch(found, n, {r}, 1e-14 * std::min(1.0, std::abs(r)))) << "r " << r;
+  }
+}
+
+TEST(SolveQuarticTest, LargeRootsWithoutMiddleCoefficients) {
+  // x^4 - r^4: the leading coefficient is below 1e-14 of the constant, and there are no small
+  // roots for it to be negligible against.
+  for (double r : {1e3, 1e4, 1e5, 1e7}) {
+    const double c[5] = {-r * r * r * r, 0.0, 0.0, 0.0, 1.0};
+    double found[4];
+    const int n = SolveQuartic(c, found);
+    EXPECT_TRUE(RootsMatch(found, n, {-r, r}, 1e-15)) << "r " << r;
+  }
+}
+
+TEST(SolveQuarticTest, CloseRootsBesideSpreadRoots) {
+  // Roots 1, 1 + d, 2^g1, -2^g2 (times a random scale) spread over up to 2^18 with no 12-bit gap
+  // between neighbours: depressing around the mean, dominated by -2^g2, lost up to a third of
+  // the close pairs before such quartics were split at their widest gap.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (double g2 : {8.0, 10.0, 12.0, 14.0, 16.0, 18.0}) {
+    for (double d : {1e-1, 1e-2, 1e-3}) {
+      for (int trial = 0; trial < 500; ++trial) {
+        const double scale = std::exp2(4.0 * unit(rng) - 2.0), g1 = g2 * unit(rng);
+        const std::vector<double> r = {scale, scale * (1.0 + d * (0.5 + unit(rng))),
+                                       scale * std::exp2(g1), -scale * std::exp2(g2)};
+        double found[4];
+        const int n = SolveQuartic(Expand(r).data(), found);
+        ASSERT_TRUE(RootsMatch(found, n, r, 1e-8, false))
+            << "g2 " << g2 << " d " << d << " trial " << trial;
+      }
+    }
+  }
+}
+
 TEST(SolveQuarticTest, DoubleRoots) {
   std::mt19937_64 rng(8);
   for (int trial = 0; trial < 5000; ++trial) {
