@@ -1,10 +1,11 @@
 // One correspondence, one unknown t, depths affine in it: z1 = p1 + q1 t, z2 = p2 + q2 t (H1f(G):
-// t = f; H1lambda(G): t = mu). A turn about gravity keeps a ray's elevation, so in the gravity
+// t = f; H1lambda(G): t = z1). A turn about gravity keeps a ray's elevation, so in the gravity
 // frames u = R1 r1 and v = R2 r2 have u_y / |u| = v_y / |v| whatever the yaw; squared and
 // cleared of the norms this is a quartic in t, and the yaw then turns u's horizontal part onto
 // v's (YawBetween). No Cayley parameter, so no 180-degree fallback. See docs/solvers.md.
 #pragma once
 
+#include "solvers/cayley_yaw.h"
 #include "solvers/poly/polynomial.h"
 #include "solvers/types.h"
 
@@ -36,6 +37,15 @@ inline poly::Poly<4> Quartic(const GravityPair& g, const Vec2& x1, const Vec2& x
                              const Depth& z2) {
   const RayTerms a = Terms(g.R1_align, x1, z1), b = Terms(g.R2_align, x2, z2);
   return (a.height * a.height) * b.norm2 - (b.height * b.height) * a.norm2;
+}
+
+// The yaw turning R1 r1 onto the direction of R2 r2 for rays at a root of Quartic; false for a
+// root of the squaring (opposite elevations).
+inline bool YawAtRoot(const GravityPair& g, const Vec3& r1, const Vec3& r2, cayley::Yaw* yaw) {
+  const Vec3 u = g.R1_align * r1, v = g.R2_align * r2;
+  if (u.y() * v.y() < 0) return false;
+  *yaw = cayley::YawBetween(u, v);
+  return true;
 }
 
 }  // namespace plumb::elevation

@@ -50,10 +50,10 @@ PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   const int count = poly::SolveQuartic(quartic.c.data(), roots);
   for (int i = 0; i < count; ++i) {
     const double f = roots[i];
-    if (!(f > 0)) continue;
-    const Vec3 u = g.R1_align * Vec3(x1.x(), x1.y(), f), v = g.R2_align * Vec3(x2.x(), x2.y(), f);
-    if (u.y() * v.y() < 0) continue;  // Opposite elevations: a root of the squaring.
-    emit(cayley::YawBetween(u, v), f);
+    cayley::Yaw yaw;
+    if (f > 0 && elevation::YawAtRoot(g, Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f), &yaw)) {
+      emit(yaw, f);
+    }
   }
   return out->size;
 }

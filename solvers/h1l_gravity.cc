@@ -52,9 +52,9 @@ PLUMB_HOT_PATH int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
     }
     return out->size;
   }
-  // Equal elevations in z1, with z2 = phi (1 - b / a) + phi (b / a) z1: mu's quartic has four
-  // times as many roots spread over 2^8 (poly::SolveQuartic splits those), z1 = 1 being the
-  // distortion-free depth. The yaw follows from the horizontal parts of the gravity-frame rays.
+  // Equal elevations in z1 (1 without distortion), with z2 = phi (1 - b / a) + phi (b / a) z1:
+  // in mu, four times as many quartics have roots spread over 2^8, which poly::SolveQuartic must
+  // split. The yaw follows from the horizontal parts of the gravity-frame rays.
   const double inverse_a = 1.0 / a;
   const double beta = phi * b * inverse_a;
   const elevation::Depth free_depth1{0.0, 1.0}, depth2_from_z1{phi - beta, beta};
@@ -66,9 +66,8 @@ PLUMB_HOT_PATH int h1l_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
     const double z2 = depth2_from_z1.At(z1[i]);
     if (!(z1[i] > 0) || !(z2 > 0)) continue;
     const Vec3 r1(x1.x(), x1.y(), z1[i]), r2(x2.x(), x2.y(), z2);
-    const Vec3 u = g.R1_align * r1, v = g.R2_align * r2;
-    if (u.y() * v.y() < 0) continue;  // Opposite elevations: a root of the squaring.
-    emit(cayley::YawBetween(u, v), (z1[i] - 1.0) * inverse_a, r1, r2);
+    cayley::Yaw yaw;
+    if (elevation::YawAtRoot(g, r1, r2, &yaw)) emit(yaw, (z1[i] - 1.0) * inverse_a, r1, r2);
   }
   return out->size;
 }

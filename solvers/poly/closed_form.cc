@@ -36,9 +36,9 @@ constexpr double kGapBits = 12.0;
 // The depression's error on the smallest roots grows with the whole spread of root magnitudes
 // (about eps (R / r)^(N - 1), R and r the largest and smallest), not with the widest single gap:
 // a quartic with roots 1, 1.001, 2^9 and 2^18 has no 12-bit gap yet loses the close pair to it
-// (half of such pairs beyond a 12-bit spread). From a spread of kSpreadBits a quartic is split at
-// its widest gap once that reaches kMinSplitGapBits, below which the splitting sweeps would
-// converge too slowly. Cubics keep their pairs at any spread (the trigonometric form of three
+// (up to half of such pairs beyond a 12-bit spread). From a spread of kSpreadBits a quartic is
+// split at its widest gap once that reaches kMinSplitGapBits, below which the splitting sweeps
+// would converge too slowly. Cubics keep their pairs at any spread (the trigonometric form of three
 // real roots is stable), so the rule is the quartic's only.
 constexpr double kSpreadBits = 8.0;
 constexpr double kMinSplitGapBits = 4.0;
