@@ -30,16 +30,19 @@ PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   if (!(scale > 0)) return 0;
   const double inverse_scale = 1.0 / scale;  // One division for all four coordinates.
   const Vec2 x1 = x1_px * inverse_scale, x2 = x2_px * inverse_scale;
-  const auto emit = [&](const cayley::Yaw& yaw, double f) {
+  // Rays [x, y, f] of both cameras; f is their common depth.
+  const auto emit = [&](const cayley::Yaw& yaw, const Vec3& r1, const Vec3& r2) {
     const Mat3 M = cayley::RelativeRotation(g, yaw);
-    if (!cayley::RaysAgree(M, Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f))) return;
-    cayley::EmitModel(M, yaw, f * scale, f * scale, 0, 0, out);
+    if (!cayley::RaysAgree(M, r1, r2)) return;
+    const double f_px = r1.z() * scale;
+    cayley::EmitModel(M, yaw, f_px, f_px, 0, 0, out);
   };
 
   if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {
     double f;
     if (SolveIdentity(x1, x2, &f)) {
-      emit(cayley::YawBetween(Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f)), f);
+      const Vec3 r1(x1.x(), x1.y(), f), r2(x2.x(), x2.y(), f);
+      emit(cayley::YawBetween(r1, r2), r1, r2);
     }
     return out->size;
   }
@@ -49,11 +52,10 @@ PLUMB_HOT_PATH int h1f_gravity(const GravityPair& g, const Vec2& x1_px, const Ve
   double roots[4];
   const int count = poly::SolveQuartic(quartic.c.data(), roots);
   for (int i = 0; i < count; ++i) {
-    const double f = roots[i];
+    if (!(roots[i] > 0)) continue;
+    const Vec3 r1(x1.x(), x1.y(), roots[i]), r2(x2.x(), x2.y(), roots[i]);
     cayley::Yaw yaw;
-    if (f > 0 && elevation::YawAtRoot(g, Vec3(x1.x(), x1.y(), f), Vec3(x2.x(), x2.y(), f), &yaw)) {
-      emit(yaw, f);
-    }
+    if (elevation::YawAtRoot(g, r1, r2, &yaw)) emit(yaw, r1, r2);
   }
   return out->size;
 }

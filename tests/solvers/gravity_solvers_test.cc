@@ -118,7 +118,7 @@ std::vector<SpecialCase> SpecialCases() {
          o->alignment = K::kMinimal;
        }},
       // Equal gravity in both cameras: the equal-elevation quartic of H1f(G) and H1lambda(G)
-      // loses its leading term (f or mu at infinity) exactly, or nearly.
+      // loses its leading term (f or z1 at infinity) exactly, or nearly.
       {"same_gravity_both",
        [](auto* o) {
          o->roll1_deg = o->roll2_deg = 7.0;
