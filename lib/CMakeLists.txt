@@ -31,3 +31,9 @@ list(REMOVE_ITEM PLUMB_LIB_SOURCES ${PLUMB_IO_SOURCES} ${PLUMB_FEATURES_SOURCES}
 add_library(plumb_lib STATIC ${PLUMB_LIB_SOURCES})
 target_link_libraries(plumb_lib
   PUBLIC plumb_features plumb_io plumb_solvers plumb_blend Ceres::ceres Threads::Threads)
+# Most of plumb_lib's sources parse Eigen and OpenCV's core before their own code: parse them once
+# (GCC only, as for the tests in tests/CMakeLists.txt). It shortens CI's Release build.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_precompile_headers(plumb_lib PRIVATE <Eigen/Dense> <opencv2/core.hpp> <algorithm> <cmath>
+                            <string> <vector>)
+endif()

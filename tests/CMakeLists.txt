@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-include(GoogleTest)
 
 # Shared helpers for tests and benchmarks. plumb_test_base needs only plumb_io (files, images,
 # processes, reference roots, allocation counting); plumb_test_support adds the synthetic
@@ -34,8 +33,10 @@ target_link_libraries(plumb_test_support PUBLIC plumb_test_base plumb_lib plumb_
 # budget. Every other one is `slow`. The target plumb_fast_tests builds just the fast ones.
 set(PLUMB_FAST_TEST_DIRS lib/io lib/features solvers/poly)
 
-# Every tests/**/NAME_test.cc is one test binary NAME_test, run from the project root so that
-# tests can read ../shared/data.
+# Every tests/**/NAME_test.cc is one test binary NAME_test and one ctest test, run from the project
+# root so that tests can read ../shared/data. One process per binary, not per gtest case: a binary
+# that links OpenImageIO loads some 270 shared libraries and takes 0.25 s to start (0.45 s
+# sanitized), which over 500 cases cost CI about 100 s. gtest names the failing cases.
 file(GLOB_RECURSE PLUMB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_custom_target(plumb_fast_tests)
 foreach(source ${PLUMB_TEST_SOURCES})
@@ -55,8 +56,8 @@ foreach(source ${PLUMB_TEST_SOURCES})
     target_link_libraries(${name} PRIVATE plumb_test_support GTest::gtest GTest::gtest_main)
     set(label slow)
   endif()
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 120
-                       PROPERTIES LABELS ${label})
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS ${label})
 endforeach()
 
 # The tests under tests/app run the built plumb binary (and scripts with it).
