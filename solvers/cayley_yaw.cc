@@ -1,7 +1,5 @@
 #include "solvers/cayley_yaw.h"
 
-#include <algorithm>
-
 namespace plumb::cayley {
 
 YawFamily MakeYawFamily(const Mat3& R1, const Mat3& R2) {
@@ -41,20 +39,6 @@ ThirdRow MakeThirdRow(const YawFamily& family, const QuadVec& Q, const Vec2& x1,
   return row;
 }
 
-bool IsRotation(const Mat3& R) {
-  // An alignment comes from AlignmentFromGravity or AlignmentFromRollPitch, or is the zero matrix
-  // a failed one leaves behind: a unit gravity row and a unit determinant tell them apart (NaN
-  // fails both comparisons).
-  constexpr double kTolerance = 1e-6;
-  return std::abs(R.row(1).squaredNorm() - 1) < kTolerance &&
-         std::abs(R.determinant() - 1) < kTolerance;
-}
-
-bool ValidInput(const GravityPair& g, const Vec2* x1, const Vec2* x2, int count) {
-  return AllFinite(x1, count) && AllFinite(x2, count) && IsRotation(g.R1_align) &&
-         IsRotation(g.R2_align);
-}
-
 void SecondCameraFit::Add(const Mat3& M, const Vec3& r1, const Vec2& x2) {
   const Vec3 m = M * r1;
   const double b = x2.squaredNorm();
@@ -79,14 +63,6 @@ bool SecondCameraFit::SolveFTau(double* f2, double* tau2) const {
   *f2 = (ata[2] * atb[0] - ata[1] * atb[1]) / det;
   *tau2 = (ata[0] * atb[1] - ata[1] * atb[0]) / det;
   return std::isfinite(*f2) && std::isfinite(*tau2);
-}
-
-double SampleScale(const Vec2* x1, const Vec2* x2, int count) {
-  double scale = 0.0;
-  for (int i = 0; i < count; ++i) {
-    scale = std::max({scale, x1[i].cwiseAbs().maxCoeff(), x2[i].cwiseAbs().maxCoeff()});
-  }
-  return scale;
 }
 
 }  // namespace plumb::cayley

@@ -8,6 +8,7 @@
 // cross product, x2 (M r1)_y - y2 (M r1)_x, is free of z2 and linear in z1. See docs/solvers.md.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "solvers/poly/closed_form.h"
@@ -66,8 +67,15 @@ struct ThirdRow {
 ThirdRow MakeThirdRow(const YawFamily& family, const QuadVec& Q, const Vec2& x1, const Vec2& x2);
 
 // A valid alignment (unit gravity row, determinant 1): rejects the zero matrix a zero-length
-// gravity leaves and anything non-finite.
-bool IsRotation(const Mat3& R);
+// gravity leaves and anything non-finite. An alignment comes from AlignmentFromGravity or
+// AlignmentFromRollPitch, or is the zero matrix a failed one leaves behind: the two tests tell
+// them apart (NaN fails both comparisons). Inline, as the other checks every solver makes first,
+// so that each solver's FMA copy holds them (see poly/hot_path.h).
+inline bool IsRotation(const Mat3& R) {
+  constexpr double kTolerance = 1e-6;
+  return std::abs(R.row(1).squaredNorm() - 1) < kTolerance &&
+         std::abs(R.determinant() - 1) < kTolerance;
+}
 // Within 1e-12 of the identity: the paper's Sec. 3.5 special case.
 inline bool IsIdentity(const Mat3& R) {
   return (R - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
@@ -79,7 +87,10 @@ inline bool AllFinite(const Vec2* points, int count) {
   return true;
 }
 // Valid alignments and finite points: what every solver checks first.
-bool ValidInput(const GravityPair& g, const Vec2* x1, const Vec2* x2, int count);
+inline bool ValidInput(const GravityPair& g, const Vec2* x1, const Vec2* x2, int count) {
+  return AllFinite(x1, count) && AllFinite(x2, count) && IsRotation(g.R1_align) &&
+         IsRotation(g.R2_align);
+}
 
 // A polynomial whose leading coefficient is below this fraction of its largest coefficient has a
 // root near s = infinity (yaw near 180 degrees): it is solved again in a pre-rotated frame.
@@ -317,6 +328,12 @@ inline void EmitModel(const Mat3& M, const Yaw& yaw, double f1, double f2, doubl
 }
 
 // Largest absolute coordinate of the sample, the normalisation of the unknown-focal solvers.
-double SampleScale(const Vec2* x1, const Vec2* x2, int count);
+inline double SampleScale(const Vec2* x1, const Vec2* x2, int count) {
+  double scale = 0.0;
+  for (int i = 0; i < count; ++i) {
+    scale = std::max({scale, x1[i].cwiseAbs().maxCoeff(), x2[i].cwiseAbs().maxCoeff()});
+  }
+  return scale;
+}
 
 }  // namespace plumb::cayley
