@@ -67,10 +67,8 @@ struct ThirdRow {
 ThirdRow MakeThirdRow(const YawFamily& family, const QuadVec& Q, const Vec2& x1, const Vec2& x2);
 
 // A valid alignment (unit gravity row, determinant 1): rejects the zero matrix a zero-length
-// gravity leaves and anything non-finite. An alignment comes from AlignmentFromGravity or
-// AlignmentFromRollPitch, or is the zero matrix a failed one leaves behind: the two tests tell
-// them apart (NaN fails both comparisons). Inline, as the other checks every solver makes first,
-// so that each solver's FMA copy holds them (see poly/hot_path.h).
+// gravity leaves and anything non-finite (NaN fails both comparisons). Inline, as are the other
+// checks every solver makes first, so that each solver's FMA copy holds them (poly/hot_path.h).
 inline bool IsRotation(const Mat3& R) {
   constexpr double kTolerance = 1e-6;
   return std::abs(R.row(1).squaredNorm() - 1) < kTolerance &&
