@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "solvers/poly/closed_form.h"
 #include "solvers/poly/polynomial.h"
@@ -96,6 +97,92 @@ constexpr double kIllConditionedLead = 1e-3;
 // The most yaw candidates one solve can give (degree 6 plus the fallback frame's share).
 constexpr int kMaxYaws = 12;
 
+// A polynomial in s whose roots matter only inside some intervals (where a solver's depths are
+// positive, see PositiveDepths): RealRoots solves it there only.
+template <int N>
+struct Restricted {
+  poly::Poly<N> p;
+  poly::OpenInterval where[poly::kMaxOpenIntervals];
+  int count = 0;
+};
+template <int N>
+const poly::Poly<N>& PolynomialOf(const poly::Poly<N>& p) {
+  return p;
+}
+template <int N>
+const poly::Poly<N>& PolynomialOf(const Restricted<N>& r) {
+  return r.p;
+}
+template <int N>
+int RealRoots(const Restricted<N>& r, double* roots) {
+  static_assert(N <= poly::kMaxCriticalPointDegree);
+  return poly::SolveByCriticalPointsIn(r.p.c.data(), N, r.where, r.count, roots);
+}
+
+// The points where q changes sign (its simple real roots), ascending, padded with +infinity.
+struct SignChangePoints {
+  double first, second;
+};
+inline SignChangePoints SignChanges(const Quad& q) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const double a = q.c[2], b = q.c[1], c = q.c[0];
+  if (a == 0.0) return {b != 0.0 ? -c / b : kInfinity, kInfinity};
+  const double disc = b * b - 4.0 * a * c;
+  if (!(disc > 0.0)) return {kInfinity, kInfinity};  // No real roots, or a double one.
+  const double t = -0.5 * (b + std::copysign(std::sqrt(disc), b));  // |t| >= sqrt(disc) / 2.
+  const double r0 = t / a, r1 = c / t;
+  return {std::min(r0, r1), std::max(r0, r1)};
+}
+// q(s) < 0 for all s below its roots.
+inline bool NegativeBelowRoots(const Quad& q) {
+  return q.c[2] != 0.0 ? q.c[2] < 0.0 : (q.c[1] != 0.0 ? q.c[1] > 0.0 : q.c[0] < 0.0);
+}
+inline bool IsZero(const Quad& q) { return q.c[0] == 0.0 && q.c[1] == 0.0 && q.c[2] == 0.0; }
+
+// Where all K <= 3 depths -N[k](s) / D[k](s) are positive (N[k] D[k] < 0), as ascending disjoint
+// open intervals of s; a depth whose N or D vanishes identically constrains nothing. The ends are
+// roots of the N and D (depth zero or infinite); returns the number of intervals, at most 2 K + 1.
+// Each depth is positive on at most three intervals between the four sign changes of N D; the set
+// so far is intersected with them pairwise, which keeps it ascending (no sort, few branches).
+template <int K>
+int PositiveDepths(const Quad* N, const Quad* D, poly::OpenInterval* out) {
+  static_assert(2 * K + 2 <= poly::kMaxOpenIntervals);  // 2 K + 1 and the spare write.
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  // The set after each depth, alternately in two buffers (one spare entry each for the
+  // unconditional write below), the last in `out` unless that depth was skipped.
+  poly::OpenInterval scratch[2][poly::kMaxOpenIntervals + 1];
+  poly::OpenInterval* set = scratch[0];
+  set[0] = {-kInfinity, kInfinity};
+  int count = 1;
+  for (int k = 0; k < K; ++k) {
+    if (IsZero(N[k]) || IsZero(D[k])) continue;
+    // Both pairs merged: c0 <= c1 <= c2 <= c3.
+    const SignChangePoints n = SignChanges(N[k]), d = SignChanges(D[k]);
+    const double inner_lo = std::max(n.first, d.first), inner_hi = std::min(n.second, d.second);
+    const double c0 = std::min(n.first, d.first), c1 = std::min(inner_lo, inner_hi);
+    const double c2 = std::max(inner_lo, inner_hi), c3 = std::max(n.second, d.second);
+    poly::OpenInterval positive[3] = {{c0, c1}, {c2, c3}, {kInfinity, kInfinity}};
+    if (NegativeBelowRoots(N[k]) != NegativeBelowRoots(D[k])) {
+      positive[0] = {-kInfinity, c0};
+      positive[1] = {c1, c2};
+      positive[2] = {c3, kInfinity};
+    }
+    poly::OpenInterval* next = set == scratch[0] ? scratch[1] : scratch[0];
+    if (k == K - 1) next = out;
+    int m = 0;
+    for (int i = 0; i < count; ++i) {
+      for (const poly::OpenInterval& piece : positive) {
+        next[m] = {std::max(set[i].lo, piece.lo), std::min(set[i].hi, piece.hi)};
+        m += next[m].lo < next[m].hi;
+      }
+    }
+    set = next;
+    count = m;
+  }
+  if (set != out) std::copy(set, set + count, out);
+  return count;
+}
+
 template <int N>
 int RealRoots(const poly::Poly<N>& p, double* roots) {
   if constexpr (N == 2) {
@@ -120,19 +207,20 @@ inline Yaw Compose(const Yaw& a, const Yaw& b) {
   return {a.c * b.c - a.s * b.s, a.s * b.c + a.c * b.s};
 }
 
-// Yaws of the real roots of build(frame) -> poly::Poly<N>, for a frame (a YawFamily or a solver's
-// own) whose Rotated90() measures the yaw 90 degrees later. When that polynomial has a root near
-// infinity (yaw near 180 degrees), the one built in the rotated frame is solved instead; only when
-// both are ill-conditioned are both solved: the first keeps its yaws in [-135, 135) degrees
-// (|s| < tan 67.5), the second supplies those in [135, 225). Every yaw in [-180, 180] thus comes
-// from a well-conditioned polynomial.
+// Yaws of the real roots of build(frame) -> poly::Poly<N> (or Restricted<N>), for a frame (a
+// YawFamily or a solver's own) whose Rotated90() measures the yaw 90 degrees later. When that
+// polynomial has a root near infinity (yaw near 180 degrees), the one built in the rotated frame is
+// solved instead; only when both are ill-conditioned are both solved: the first keeps its yaws in
+// [-135, 135) degrees (|s| < tan 67.5), the second supplies those in [135, 225). Every yaw in
+// [-180, 180] thus comes from a well-conditioned polynomial.
 template <int N, class Frame, class Build>
 int CayleyYaws(const Frame& frame, const Build& build, Yaw* yaws) {
   constexpr double kTan67 = 2.414213562373095, kTan22 = 0.414213562373095;
-  const auto ill = [](const poly::Poly<N>& p) {
+  const auto ill = [](const auto& built) {
+    const poly::Poly<N>& p = PolynomialOf(built);
     return std::abs(p.c[N]) < kIllConditionedLead * p.MaxAbs();
   };
-  const poly::Poly<N> p = build(frame);
+  const auto p = build(frame);
   double roots[N];
   int count = 0;
   if (!ill(p)) {
@@ -140,7 +228,7 @@ int CayleyYaws(const Frame& frame, const Build& build, Yaw* yaws) {
     for (int i = 0; i < n; ++i) yaws[count++] = YawFromCayley(roots[i]);
     return count;
   }
-  const poly::Poly<N> q = build(frame.Rotated90());
+  const auto q = build(frame.Rotated90());
   const bool both_ill = ill(q);
   if (both_ill) {
     const int n = RealRoots(p, roots);

@@ -187,12 +187,21 @@ PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const
   // Camera 2's radial planes give z_j = -N_j / D_j (the third rows of r2 x M r1), and camera 1's
   // radial plane of point 1 gives w_1 = -Nw / Dw. With z_j = f + tau a_j and w = f + tau b, the
   // three depths satisfy (a2 - a1) w_1 = (a2 - b1) z_1 + (b1 - a1) z_2: times -Dw D1 D2, a sextic.
+  // Its roots are sought only where the three depths are positive, as every solution's are.
+  // (Point 2's w_2 from its own radial plane is not among them: it is not the w_2 = f + tau b2
+  // that a root gives, and with noise may differ in sign where that is feasible.)
   const auto build = [&](const Sample& s) {
-    const Quad N0 = YawForm(s.radial2[0], s.P[0]), D0 = YawForm(s.radial2[0], s.axis1);
-    const Quad N1 = YawForm(s.radial2[1], s.P[1]), D1 = YawForm(s.radial2[1], s.axis1);
-    const Quad Nw = YawForm(s.Q[0], s.radial1[0]), Dw = YawForm(s.axis2, s.radial1[0]);
+    const Quad numerators[3] = {YawForm(s.radial2[0], s.P[0]), YawForm(s.radial2[1], s.P[1]),
+                                YawForm(s.Q[0], s.radial1[0])};
+    const Quad denominators[3] = {YawForm(s.radial2[0], s.axis1), YawForm(s.radial2[1], s.axis1),
+                                  YawForm(s.axis2, s.radial1[0])};
+    const Quad &N0 = numerators[0], &N1 = numerators[1], &Nw = numerators[2];
+    const Quad &D0 = denominators[0], &D1 = denominators[1], &Dw = denominators[2];
     const auto depths = (a[1] - b[0]) * (N0 * D1) + (b[0] - a[0]) * (N1 * D0);
-    return (a[1] - a[0]) * (Nw * (D0 * D1)) - Dw * depths;
+    cayley::Restricted<6> out;
+    out.p = (a[1] - a[0]) * (Nw * (D0 * D1)) - Dw * depths;
+    out.count = cayley::PositiveDepths<3>(numerators, denominators, out.where);
+    return out;
   };
   Yaw yaws[cayley::kMaxYaws];
   const int count = cayley::CayleyYaws<6>(sample, build, yaws);

@@ -57,20 +57,25 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
   const bool identity = cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align);
   const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
 
-  // The collinearity determinant of (a_k, -N_k / D_k), times D1 D2 D3.
+  // The collinearity determinant of (a_k, -N_k / D_k), times D1 D2 D3, sought only where the
+  // three depths z1_k = -N_k / D_k are positive, as every solution's are.
   const auto sextic = [&](const cayley::YawFamily& f) {
     const cayley::QuadVec Q = f.CayleyTimesAxis();
     cayley::ThirdRow p[3];
     for (int k = 0; k < 3; ++k) p[k] = cayley::MakeThirdRow(f, Q, x1[k], x2[k]);
-    return (a[2] - a[1]) * (p[0].N * (p[1].D * p[2].D)) +
-           (a[0] - a[2]) * (p[1].N * (p[0].D * p[2].D)) +
-           (a[1] - a[0]) * (p[2].N * (p[0].D * p[1].D));
+    cayley::Restricted<6> out;
+    out.p = (a[2] - a[1]) * (p[0].N * (p[1].D * p[2].D)) +
+            (a[0] - a[2]) * (p[1].N * (p[0].D * p[2].D)) +
+            (a[1] - a[0]) * (p[2].N * (p[0].D * p[1].D));
+    const cayley::Quad N[3] = {p[0].N, p[1].N, p[2].N}, D[3] = {p[0].D, p[1].D, p[2].D};
+    out.count = cayley::PositiveDepths<3>(N, D, out.where);
+    return out;
   };
   cayley::Yaw yaws[cayley::kMaxYaws];
   int count = -1;
   if (identity) {
     // Sec. 3.5: every D_k is -2 s y2_k, so s^2 divides the sextic and a quartic remains.
-    const poly::Poly<6> full = sextic(family);
+    const poly::Poly<6> full = sextic(family).p;
     poly::Poly<4> quartic;
     for (int k = 0; k <= 4; ++k) quartic.c[k] = full.c[k + 2];
     if (std::abs(quartic.c[4]) >= cayley::kIllConditionedLead * quartic.MaxAbs()) {

@@ -903,65 +903,13 @@ struct MonotoneRoot {
   }
 };
 
-// Critical points are solved to about 2^-32 (relative): enough to tell the sign of p between
-// roots, and to find p within rounding of zero at a double root (p ~ p'' h^2 / 2 there).
-constexpr double kCriticalTolerance = 0x1p-32;
-
-// Distinct real roots of p (degree N >= 5, p[N] != 0, all roots inside (-1, 1)), ascending, by
-// its critical points: the real roots of p' (the same way, down to the closed-form quartic) cut
-// (-1, 1) into intervals on which p is monotone, so an interval whose ends differ in sign holds
-// exactly one root; one without a sign change holds none. A critical point where p is within
-// rounding of zero is a multiple root. No chain and no counts: one closed-form quartic and a
-// Halley solve per sign change. `tolerance` as in MonotoneRoot.
-//
-// The interval ends are evaluated in one loop, and the Halley solves advance in rounds, one
-// evaluation per unfinished root each: evaluations of different roots do not wait on each other,
-// so the processor overlaps their Horner chains, where one root at a time would wait on each
-// (and on the unpredictable end of its iteration) before the next could start.
+// Runs the pending solves (degree N, at most N) in rounds, one evaluation per unfinished solve
+// each: evaluations of different roots do not wait on each other, so the processor overlaps their
+// Horner chains, where one root at a time would wait on each (and on the unpredictable end of its
+// iteration) before the next could start. Solve b's root goes to roots[slot[b]].
 template <int N>
-int CriticalPointRoots(const double* p, double* roots, double tolerance = kEps) {
-  double dp[N];
-  for (int i = 0; i < N; ++i) dp[i] = (i + 1) * p[i + 1];
-  double critical[N];
-  int m;
-  if constexpr (N == 5) {
-    m = SolveQuartic(dp, critical);
-  } else {
-    m = CriticalPointRoots<N - 1>(dp, critical, kCriticalTolerance);
-  }
-  // The ends: -1, the critical points in (-1, 1] ascending without repeats, and 1 unless it is one.
-  double ends_x[N + 1];
-  bool is_critical[N + 1];
-  int ends = 1;
-  ends_x[0] = -1.0;
-  is_critical[0] = false;
-  for (int i = 0; i < m; ++i) {
-    if (critical[i] > ends_x[ends - 1] && critical[i] <= 1.0) {
-      ends_x[ends] = critical[i];
-      is_critical[ends++] = true;
-    }
-  }
-  if (1.0 > ends_x[ends - 1]) {
-    ends_x[ends] = 1.0;
-    is_critical[ends++] = false;
-  }
-  EndPoint end[N + 1];
-  for (int k = 0; k < ends; ++k) end[k] = Evaluate<N>(p, ends_x[k]);
-
-  MonotoneRoot solves[N];
-  int slot[N];  // Where each solve's root goes in roots.
-  int pending = 0, found = 0;
-  for (int k = 1; k < ends; ++k) {
-    const EndPoint& previous = end[k - 1];
-    EndPoint& here = end[k];
-    if (is_critical[k] && std::abs(here.f) <= kDoubleRootUlps * kEps * here.scale) {
-      roots[found++] = here.x;
-      here.f = 0.0;  // Neither neighbouring interval counts it again.
-    } else if ((previous.f < 0.0 && here.f > 0.0) || (previous.f > 0.0 && here.f < 0.0)) {
-      solves[pending] = MonotoneRoot(previous, here);
-      slot[pending++] = found++;
-    }
-  }
+void SolveInRounds(const double* p, MonotoneRoot* solves, int* slot, int pending, double* roots,
+                   double tolerance) {
   for (int it = 0; it < kMaxRefineIterations && pending > 0; ++it) {
     double f[N], df[N], ddf[N];
     for (int b = 0; b < pending; ++b) {
@@ -979,15 +927,194 @@ int CriticalPointRoots(const double* p, double* roots, double tolerance = kEps) 
     pending = unfinished;
   }
   for (int b = 0; b < pending; ++b) roots[slot[b]] = solves[b].x;  // Out of iterations.
+}
+
+// Critical points are solved to about 2^-32 (relative): enough to tell the sign of p between
+// roots, and to find p within rounding of zero at a double root (p ~ p'' h^2 / 2 there).
+constexpr double kCriticalTolerance = 0x1p-32;
+
+// Distinct real roots of p (degree N >= 5, p[N] != 0, all roots inside (-1, 1)) inside the given
+// intervals (ascending, disjoint, within [-1, 1]), ascending, by its critical points: the real
+// roots of p' inside them (the same way, down to the closed-form quartic) cut each interval into
+// pieces on which p is monotone, so a piece whose ends differ in sign holds exactly one root; one
+// without a sign change holds none. A critical point where p is within rounding of zero is a
+// multiple root. No chain and no counts: one closed-form quartic and a Halley solve per sign
+// change. `tolerance` as in MonotoneRoot.
+//
+// The interval ends are evaluated in one loop, and the Halley solves advance in rounds
+// (SolveInRounds).
+template <int N>
+int CriticalPointRoots(const double* p, const OpenInterval* intervals, int count, double* roots,
+                       double tolerance = kEps) {
+  double dp[N];
+  for (int i = 0; i < N; ++i) dp[i] = (i + 1) * p[i + 1];
+  double critical[N];
+  int m;
+  if constexpr (N == 5) {
+    m = SolveQuartic(dp, critical);
+  } else {
+    m = CriticalPointRoots<N - 1>(dp, intervals, count, critical, kCriticalTolerance);
+  }
+  // The ends: those of each interval with the critical points inside it between them, ascending
+  // without repeats. The first end of an interval closes no piece.
+  constexpr int kMaxEnds = N - 1 + 2 * kMaxOpenIntervals;
+  double ends_x[kMaxEnds];
+  bool is_critical[kMaxEnds], opens[kMaxEnds];
+  int ends = 0;
+  for (int i = 0, c = 0; i < count; ++i) {
+    ends_x[ends] = intervals[i].lo;
+    is_critical[ends] = false;
+    opens[ends++] = true;
+    for (; c < m && critical[c] < intervals[i].hi; ++c) {
+      if (critical[c] > ends_x[ends - 1]) {
+        ends_x[ends] = critical[c];
+        is_critical[ends] = true;
+        opens[ends++] = false;
+      }
+    }
+    ends_x[ends] = intervals[i].hi;
+    is_critical[ends] = false;
+    opens[ends++] = false;
+  }
+  EndPoint end[kMaxEnds];
+  for (int k = 0; k < ends; ++k) end[k] = Evaluate<N>(p, ends_x[k]);
+
+  MonotoneRoot solves[N];
+  int slot[N];  // Where each solve's root goes in roots.
+  int pending = 0, found = 0;
+  for (int k = 1; k < ends; ++k) {
+    if (opens[k]) continue;
+    const EndPoint& previous = end[k - 1];
+    EndPoint& here = end[k];
+    if (is_critical[k] && std::abs(here.f) <= kDoubleRootUlps * kEps * here.scale) {
+      roots[found++] = here.x;
+      here.f = 0.0;  // Neither neighbouring interval counts it again.
+    } else if ((previous.f < 0.0 && here.f > 0.0) || (previous.f > 0.0 && here.f < 0.0)) {
+      solves[pending] = MonotoneRoot(previous, here);
+      slot[pending++] = found++;
+    }
+  }
+  SolveInRounds<N>(p, solves, slot, pending, roots, tolerance);
   return found;
+}
+
+// Descartes' rule of signs on (lo, hi): the roots t > 0 of (1 + t)^N p((lo + hi t) / (1 + t)) are
+// those of p in (lo, hi), and the sign variations of its coefficients exceed their number by an
+// even count, so 0 variations mean no root and 1 exactly one. The substitution: p(x + lo), x
+// scaled by hi - lo, reversed, shifted by 1. -1 when rounding leaves a coefficient's sign in doubt:
+// the same steps on |p| and |lo| bound each coefficient's terms, and each passes through at most
+// 3 N + 1 roundings.
+constexpr double kDescartesUlps = 64.0;
+template <int N>
+int DescartesBound(const double* p, double lo, double hi) {
+  // Each coefficient beside its bound in one two-lane vector (GCC and clang), one operation both.
+  using Pair = double __attribute__((vector_size(16)));
+  const Pair shift = {lo, std::abs(lo)};
+  const double width = hi - lo;
+  Pair a[N + 1];
+  for (int i = 0; i <= N; ++i) a[i] = Pair{p[i], std::abs(p[i])};
+  for (int i = 0; i < N; ++i) {
+    for (int j = N - 1; j >= i; --j) a[j] += shift * a[j + 1];
+  }
+  Pair r[N + 1];
+  double power = 1.0;
+  for (int k = 0; k <= N; ++k) {
+    r[N - k] = a[k] * power;
+    power *= width;
+  }
+  for (int i = 0; i < N; ++i) {
+    for (int j = N - 1; j >= i; --j) r[j] += r[j + 1];
+  }
+  bool certain = true;
+  int variations = 0;
+  for (int k = 0; k <= N; ++k) {
+    certain = certain && std::abs(r[k][0]) > kDescartesUlps * kEps * r[k][1];
+    if (k > 0) variations += (r[k][0] < 0.0) != (r[k - 1][0] < 0.0);
+  }
+  return certain ? variations : -1;
+}
+
+// Splits of one interval before its roots are left to CriticalPointRoots.
+constexpr int kMaxDescartesSplits = 2;
+
+// CriticalPointRoots<N> for intervals that are expected to hold few roots (a solver's feasible
+// ones): an interval where Descartes' rule finds no root is dropped and one where it finds exactly
+// one (p differs in sign at its ends) gets a Halley solve; one with more, or in doubt, is split
+// (at most kMaxDescartesSplits times) and then left to CriticalPointRoots with the others like it.
+// Most calls thus need no critical points, and so neither their quartic. p need not be monotone on
+// an interval with one root, so the solve stops on a step at rounding level (tolerance 0), not on
+// the estimate of the error left.
+template <int N>
+int FewRoots(const double* p, const OpenInterval* intervals, int count, double* roots) {
+  struct Piece {
+    double lo, hi;
+    int splits;
+  };
+  Piece stack[kMaxOpenIntervals + kMaxDescartesSplits + 1];
+  int top = 0;
+  for (int i = count - 1; i >= 0; --i) stack[top++] = {intervals[i].lo, intervals[i].hi, 0};
+  OpenInterval hard[kMaxOpenIntervals];  // Ascending: pieces leave the stack left to right.
+  int hard_count = 0;
+  MonotoneRoot solves[N];
+  int slot[N];
+  int pending = 0;
+  while (top > 0) {
+    const Piece piece = stack[--top];
+    const int v = DescartesBound<N>(p, piece.lo, piece.hi);
+    if (v == 0) continue;
+    if (v == 1) {
+      if (pending == N) return CriticalPointRoots<N>(p, intervals, count, roots);
+      solves[pending] = MonotoneRoot(Evaluate<N>(p, piece.lo), Evaluate<N>(p, piece.hi));
+      slot[pending] = pending;
+      ++pending;
+    } else if (piece.splits < kMaxDescartesSplits) {
+      const double middle = Split(piece.lo, piece.hi);
+      stack[top++] = {middle, piece.hi, piece.splits + 1};
+      stack[top++] = {piece.lo, middle, piece.splits + 1};
+    } else if (hard_count < kMaxOpenIntervals) {
+      hard[hard_count++] = {piece.lo, piece.hi};
+    } else {
+      return CriticalPointRoots<N>(p, intervals, count, roots);
+    }
+  }
+  const int found = pending;
+  SolveInRounds<N>(p, solves, slot, pending, roots, 0.0);
+  if (hard_count == 0) return found;
+  // Each hard piece holds roots distinct from those found: together at most N.
+  double rest[N];
+  const int more = CriticalPointRoots<N>(p, hard, hard_count, rest);
+  int total = found;
+  for (int i = 0; i < more && total < N; ++i) roots[total++] = rest[i];
+  return total;
+}
+
+constexpr OpenInterval kWholeLine = {-std::numeric_limits<double>::infinity(),
+                                     std::numeric_limits<double>::infinity()};
+
+inline bool Inside(const OpenInterval* intervals, int count, double x) {
+  for (int i = 0; i < count; ++i) {
+    if (x > intervals[i].lo && x < intervals[i].hi) return true;
+  }
+  return false;
+}
+// Keeps the n roots that lie inside the intervals, in order; returns how many.
+inline int KeepInside(const OpenInterval* intervals, int count, double* roots, int n) {
+  int kept = 0;
+  for (int i = 0; i < n; ++i) {
+    if (Inside(intervals, count, roots[i])) roots[kept++] = roots[i];
+  }
+  return kept;
 }
 
 // The scaled front end of both solvers: finiteness, degree drop, exact zero roots, and the
 // substitution x = 2^E t (2^E a root bound) with coefficients scaled to max-norm in [1, 2), both
 // by exact powers of two, so that neither changes a digit and the roots of t lie in (-1, 1).
-// solve(p, m, roots) finds those of the scaled polynomial of degree m >= 2.
+// solve(p, m, scaled_intervals, scaled_count, roots) finds those of the scaled polynomial of
+// degree m >= 2 inside the intervals of t (those of x scaled alike and cut to [-1, 1]); roots
+// outside the intervals may come back and are dropped.
 template <class Solve>
-int SolveScaled(const double* c, int degree, double* roots, const Solve& solve) {
+int SolveScaled(const double* c, int degree, const OpenInterval* intervals, int count,
+                double* roots, const Solve& solve) {
   double finite = 0.0;
   for (int i = 0; i <= degree; ++i) finite += c[i] * 0.0;  // NaN iff a c[i] is NaN or infinite.
   if (finite != 0.0) return 0;
@@ -1012,11 +1139,19 @@ int SolveScaled(const double* c, int degree, double* roots, const Solve& solve) 
     }
     double p[kMaxN + 1];
     for (int i = 0; i <= m; ++i) p[i] = TimesPowerOfTwo(c[low + i], i * e - top);
-    found = solve(p, m, roots);
+    OpenInterval scaled[kMaxOpenIntervals] = {};
+    int scaled_count = 0;
+    for (int i = 0; i < count; ++i) {
+      const double lo = Max(TimesPowerOfTwo(intervals[i].lo, -e), -1.0);
+      const double hi = Min(TimesPowerOfTwo(intervals[i].hi, -e), 1.0);
+      if (lo < hi) scaled[scaled_count++] = {lo, hi};
+    }
+    found = solve(p, m, scaled, scaled_count, roots);
     for (int i = 0; i < found; ++i) roots[i] = TimesPowerOfTwo(roots[i], e);
   }
+  found = KeepInside(intervals, count, roots, found);
   // Insert the zero root (p(0) = p[0] != 0, so it is not among the others) and sort.
-  if (low > 0) roots[found++] = 0.0;
+  if (low > 0 && Inside(intervals, count, 0.0)) roots[found++] = 0.0;
   for (int i = 1; i < found; ++i) {
     const double v = roots[i];
     int j = i - 1;
@@ -1031,11 +1166,10 @@ int SolveScaled(const double* c, int degree, double* roots, const Solve& solve) 
   return unique;
 }
 
-}  // namespace
-
-PLUMB_HOT_PATH int SolveSturm(const double* c, int degree, double* roots) {
-  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxSturmDegree) return 0;
-  return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
+// The solvers of SolveScaled by degree (Sturm reads no intervals: it finds every root). Function
+// objects, which `flatten` inlines into each entry point's copies (a function pointer it does not).
+struct SturmOfDegree {
+  int operator()(const double* p, int m, const OpenInterval*, int, double* out) const {
     switch (m) {
       case 2:
         return SturmRoots<2>(p, out);
@@ -1053,12 +1187,12 @@ PLUMB_HOT_PATH int SolveSturm(const double* c, int degree, double* roots) {
         return SturmRoots<8>(p, out);
     }
     return 0;
-  });
-}
-
-PLUMB_HOT_PATH int SolveByCriticalPoints(const double* c, int degree, double* roots) {
-  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxCriticalPointDegree) return 0;
-  return SolveScaled(c, degree, roots, [](const double* p, int m, double* out) {
+  }
+};
+template <bool kFewRoots>
+struct CriticalPointsOfDegree {
+  int operator()(const double* p, int m, const OpenInterval* intervals, int count,
+                 double* out) const {
     switch (m) {
       case 2:
         return SolveQuadratic(p, out);
@@ -1067,12 +1201,39 @@ PLUMB_HOT_PATH int SolveByCriticalPoints(const double* c, int degree, double* ro
       case 4:
         return SolveQuartic(p, out);
       case 5:
-        return CriticalPointRoots<5>(p, out);
+        return kFewRoots ? FewRoots<5>(p, intervals, count, out)
+                         : CriticalPointRoots<5>(p, intervals, count, out);
       case 6:
-        return CriticalPointRoots<6>(p, out);
+        return kFewRoots ? FewRoots<6>(p, intervals, count, out)
+                         : CriticalPointRoots<6>(p, intervals, count, out);
     }
     return 0;
-  });
+  }
+};
+
+template <bool kFewRoots>
+int CriticalPointsIn(const double* c, int degree, const OpenInterval* intervals, int count,
+                     double* roots) {
+  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxCriticalPointDegree) return 0;
+  if (intervals == nullptr || count < 0 || count > kMaxOpenIntervals) return 0;
+  return SolveScaled(c, degree, intervals, count, roots, CriticalPointsOfDegree<kFewRoots>());
+}
+
+}  // namespace
+
+PLUMB_HOT_PATH int SolveSturm(const double* c, int degree, double* roots) {
+  if (c == nullptr || roots == nullptr || degree < 0 || degree > kMaxSturmDegree) return 0;
+  return SolveScaled(c, degree, &kWholeLine, 1, roots, SturmOfDegree());
+}
+
+PLUMB_HOT_PATH int SolveByCriticalPointsIn(const double* c, int degree,
+                                           const OpenInterval* intervals, int count,
+                                           double* roots) {
+  return CriticalPointsIn<true>(c, degree, intervals, count, roots);
+}
+
+PLUMB_HOT_PATH int SolveByCriticalPoints(const double* c, int degree, double* roots) {
+  return CriticalPointsIn<false>(c, degree, &kWholeLine, 1, roots);
 }
 
 }  // namespace plumb::poly

@@ -30,4 +30,18 @@ int SolveSturm(const double* c, int degree, double* roots);
 constexpr int kMaxCriticalPointDegree = 6;
 int SolveByCriticalPoints(const double* c, int degree, double* roots);
 
+// An open interval (lo, hi) of x; lo may be -infinity and hi +infinity.
+struct OpenInterval {
+  double lo, hi;
+};
+constexpr int kMaxOpenIntervals = 9;
+// SolveByCriticalPoints for only the roots inside some intervals (at most kMaxOpenIntervals,
+// ascending and disjoint), for a solver that knows where its roots can be feasible. Descartes'
+// rule of signs on each interval (after a Moebius map onto t > 0) drops one without roots and
+// gives one with a single root straight to Halley's iteration; only intervals with more (after
+// two halvings) or in rounding doubt go to the critical points, solved there alone. The same
+// roots to the same precision; no root outside the intervals is refined.
+int SolveByCriticalPointsIn(const double* c, int degree, const OpenInterval* intervals, int count,
+                            double* roots);
+
 }  // namespace plumb::poly

@@ -3,7 +3,8 @@
 // Quadratic, cubic and quartic: Gaussian coefficients, the input a minimal solver produces (a mix
 // of real and complex roots). The *RealRoots variants: all roots real, the most work per call.
 // Sturm6 / Sturm8: degree 6 and 8 with all roots real (uniform in [-4, 4], 0.5 apart).
-// ByCriticalPoints6: the sextic solver of the gravity solvers, on both kinds of input.
+// ByCriticalPoints6: the sextic solver of the gravity solvers, on both kinds of input; In6: the
+// same for only the roots inside two intervals.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -120,6 +121,15 @@ void BM_SolveByCriticalPoints6RealRoots(benchmark::State& state) {
   Run<6>(state, c, [](const double* p, double* r) { return SolveByCriticalPoints(p, 6, r); });
 }
 
+// H2lambda-f(G) asks only for the roots where its depths are positive: two intervals of the eight
+// units the roots spread over, holding two roots on average.
+void BM_SolveByCriticalPointsIn6RealRoots(benchmark::State& state) {
+  static const std::vector<double> c = RealRootCoefficients(6, 6);
+  static const OpenInterval intervals[2] = {{-3.0, -2.0}, {0.5, 1.5}};
+  Run<6>(state, c,
+         [](const double* p, double* r) { return SolveByCriticalPointsIn(p, 6, intervals, 2, r); });
+}
+
 BENCHMARK(BM_SolveQuadratic);
 BENCHMARK(BM_SolveCubic);
 BENCHMARK(BM_SolveCubicRealRoots);
@@ -130,20 +140,23 @@ BENCHMARK(BM_SolveSturm6);
 BENCHMARK(BM_SolveSturm8);
 BENCHMARK(BM_SolveByCriticalPoints6);
 BENCHMARK(BM_SolveByCriticalPoints6RealRoots);
+BENCHMARK(BM_SolveByCriticalPointsIn6RealRoots);
 
 }  // namespace
 }  // namespace plumb::poly
 
 int main(int argc, char** argv) {
-  return plumb::bench::RunWithTargets(argc, argv, "Polynomial root finders, ns per call",
-                                      {{"BM_SolveQuadratic", 0, "Gaussian coefficients"},
-                                       {"BM_SolveCubic", 0, "Gaussian coefficients"},
-                                       {"BM_SolveCubicRealRoots", 0, "3 real roots"},
-                                       {"BM_SolveQuartic", 150, "Gaussian coefficients"},
-                                       {"BM_SolveQuarticRealRoots", 150, "4 real roots"},
-                                       {"BM_SolveSturm4", 0, "Gaussian coefficients, degree 4"},
-                                       {"BM_SolveSturm6", 1000, "6 real roots"},
-                                       {"BM_SolveSturm8", 0, "8 real roots"},
-                                       {"BM_SolveByCriticalPoints6", 400, "Gaussian coefficients"},
-                                       {"BM_SolveByCriticalPoints6RealRoots", 0, "6 real roots"}});
+  return plumb::bench::RunWithTargets(
+      argc, argv, "Polynomial root finders, ns per call",
+      {{"BM_SolveQuadratic", 0, "Gaussian coefficients"},
+       {"BM_SolveCubic", 0, "Gaussian coefficients"},
+       {"BM_SolveCubicRealRoots", 0, "3 real roots"},
+       {"BM_SolveQuartic", 150, "Gaussian coefficients"},
+       {"BM_SolveQuarticRealRoots", 150, "4 real roots"},
+       {"BM_SolveSturm4", 0, "Gaussian coefficients, degree 4"},
+       {"BM_SolveSturm6", 1000, "6 real roots"},
+       {"BM_SolveSturm8", 0, "8 real roots"},
+       {"BM_SolveByCriticalPoints6", 400, "Gaussian coefficients"},
+       {"BM_SolveByCriticalPoints6RealRoots", 0, "6 real roots"},
+       {"BM_SolveByCriticalPointsIn6RealRoots", 0, "6 real roots, 2 in the intervals on average"}});
 }
