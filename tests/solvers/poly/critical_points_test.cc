@@ -28,6 +28,26 @@ int Solve(const std::vector<double>& c, double* roots) {
   return SolveByCriticalPoints(c.data(), static_cast<int>(c.size()) - 1, roots);
 }
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// SolveByCriticalPointsIn must find the same roots as SolveByCriticalPoints, only those Inside.
+int SolveIn(const std::vector<double>& c, const std::vector<OpenInterval>& intervals,
+            double* roots) {
+  return SolveByCriticalPointsIn(c.data(), static_cast<int>(c.size()) - 1, intervals.data(),
+                                 static_cast<int>(intervals.size()), roots);
+}
+
+std::vector<double> Inside(const std::vector<double>& roots,
+                           const std::vector<OpenInterval>& intervals) {
+  std::vector<double> inside;
+  for (double r : roots) {
+    for (const OpenInterval& in : intervals) {
+      if (r > in.lo && r < in.hi) inside.push_back(r);
+    }
+  }
+  return inside;
+}
+
 class CriticalPointsTest : public ::testing::TestWithParam<int> {};
 
 TEST_P(CriticalPointsTest, RandomSeparatedRealRoots) {
@@ -69,6 +89,14 @@ TEST_P(CriticalPointsTest, RootAtZeroAndInvalidInput) {
   c[0] = 0.0;
   double found[kMaxCriticalPointDegree];
   EXPECT_TRUE(RootsMatch(found, Solve(c, found), roots, 1e-9));
+  // Restricted: the zero root only where an interval holds it; invalid interval lists.
+  const std::vector<OpenInterval> around_zero = {{-0.5, 0.5}}, beside_zero = {{0.0, 0.5}};
+  EXPECT_TRUE(RootsMatch(found, SolveIn(c, around_zero, found), {0.0}, 1e-12));
+  EXPECT_EQ(SolveIn(c, beside_zero, found), 0);  // Open: 0 is not inside (0, 0.5).
+  EXPECT_EQ(SolveIn(c, {}, found), 0);           // No intervals, no roots.
+  const std::vector<OpenInterval> too_many(kMaxOpenIntervals + 1, OpenInterval{-1.0, 1.0});
+  EXPECT_EQ(SolveIn(c, too_many, found), 0);
+  EXPECT_EQ(SolveByCriticalPointsIn(c.data(), degree, nullptr, 1, found), 0);
   c[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(Solve(c, found), 0);
   EXPECT_EQ(SolveByCriticalPoints(c.data(), 7, found), 0);  // Beyond the supported degree.
@@ -99,27 +127,6 @@ TEST(CriticalPointsPrecisionTest, WellConditionedRootsToFullPrecision) {
       }
     }
   }
-}
-
-// SolveByCriticalPointsIn: the same roots, only those inside the intervals.
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-int SolveIn(const std::vector<double>& c, const std::vector<OpenInterval>& intervals,
-            double* roots) {
-  return SolveByCriticalPointsIn(c.data(), static_cast<int>(c.size()) - 1, intervals.data(),
-                                 static_cast<int>(intervals.size()), roots);
-}
-
-std::vector<double> Inside(const std::vector<double>& roots,
-                           const std::vector<OpenInterval>& intervals) {
-  std::vector<double> inside;
-  for (double r : roots) {
-    for (const OpenInterval& in : intervals) {
-      if (r > in.lo && r < in.hi) inside.push_back(r);
-    }
-  }
-  return inside;
 }
 
 // 1 to 4 ascending disjoint intervals with ends in [-5, 5], each end at least 0.05 from every root
@@ -202,24 +209,6 @@ TEST_P(CriticalPointsTest, WholeLineAgreesWithTheUnrestrictedSolver) {
     double found[kMaxCriticalPointDegree];
     ASSERT_TRUE(RootsMatch(found, SolveIn(c, whole, found), roots, 1e-9)) << "trial " << trial;
   }
-}
-
-TEST_P(CriticalPointsTest, RootAtZeroOnlyInsideAndInvalidIntervals) {
-  const int degree = GetParam();
-  std::mt19937_64 rng(900 + degree);
-  std::vector<double> roots = SeparatedRoots(degree - 1, 4.0, 0.5, rng);
-  for (double& r : roots) r += r > 0 ? 1.0 : -1.0;  // Away from zero.
-  roots.push_back(0.0);
-  std::vector<double> c = Expand(roots, {}, 1.0);
-  c[0] = 0.0;
-  double found[kMaxCriticalPointDegree];
-  const std::vector<OpenInterval> around_zero = {{-0.5, 0.5}}, beside_zero = {{0.0, 0.5}};
-  EXPECT_TRUE(RootsMatch(found, SolveIn(c, around_zero, found), {0.0}, 1e-12));
-  EXPECT_EQ(SolveIn(c, beside_zero, found), 0);  // Open: 0 is not inside (0, 0.5).
-  EXPECT_EQ(SolveIn(c, {}, found), 0);           // No intervals, no roots.
-  const std::vector<OpenInterval> too_many(kMaxOpenIntervals + 1, OpenInterval{-1.0, 1.0});
-  EXPECT_EQ(SolveIn(c, too_many, found), 0);
-  EXPECT_EQ(SolveByCriticalPointsIn(c.data(), degree, nullptr, 1, found), 0);
 }
 
 // The roots solved by Descartes' rule alone (one in each interval, where p need not be monotone:
