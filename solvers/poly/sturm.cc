@@ -1035,7 +1035,7 @@ int DescartesBound(const double* p, double lo, double hi) {
 }
 
 // Splits of one interval before its roots are left to CriticalPointRoots.
-constexpr int kMaxDescartesSplits = 2;
+constexpr int kMaxDescartesSplits = 4;
 
 // CriticalPointRoots<N> for intervals that are expected to hold few roots (a solver's feasible
 // ones): an interval where Descartes' rule finds no root is dropped and one where it finds exactly

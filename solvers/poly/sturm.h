@@ -39,7 +39,7 @@ constexpr int kMaxOpenIntervals = 9;
 // ascending and disjoint), for a solver that knows where its roots can be feasible. Descartes'
 // rule of signs on each interval (after a Moebius map onto t > 0) drops one without roots and
 // gives one with a single root straight to Halley's iteration; only intervals with more (after
-// two halvings) or in rounding doubt go to the critical points, solved there alone. The same
+// four halvings) or in rounding doubt go to the critical points, solved there alone. The same
 // roots to the same precision; no root outside the intervals is refined.
 int SolveByCriticalPointsIn(const double* c, int degree, const OpenInterval* intervals, int count,
                             double* roots);
