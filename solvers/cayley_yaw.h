@@ -123,7 +123,7 @@ int RealRoots(const Restricted<N>& r, double* roots) {
 struct SignChangePoints {
   double first, second;
 };
-inline SignChangePoints SignChanges(const Quad& q) {
+inline SignChangePoints WhereSignChanges(const Quad& q) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   const double a = q.c[2], b = q.c[1], c = q.c[0];
   if (a == 0.0) return {b != 0.0 ? -c / b : kInfinity, kInfinity};
@@ -157,7 +157,7 @@ int PositiveDepths(const Quad* N, const Quad* D, poly::OpenInterval* out) {
   for (int k = 0; k < K; ++k) {
     if (IsZero(N[k]) || IsZero(D[k])) continue;
     // Both pairs merged: c0 <= c1 <= c2 <= c3.
-    const SignChangePoints n = SignChanges(N[k]), d = SignChanges(D[k]);
+    const SignChangePoints n = WhereSignChanges(N[k]), d = WhereSignChanges(D[k]);
     const double inner_lo = std::max(n.first, d.first), inner_hi = std::min(n.second, d.second);
     const double c0 = std::min(n.first, d.first), c1 = std::min(inner_lo, inner_hi);
     const double c2 = std::max(inner_lo, inner_hi), c3 = std::max(n.second, d.second);
