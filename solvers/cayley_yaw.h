@@ -39,6 +39,13 @@ struct YawFamily {
   Eigen::Matrix<double, 2, 3> TopRowsAt(const Yaw& yaw) const {
     return K0.topRows<2>() + yaw.c * K1.topRows<2>() + yaw.s * K2.topRows<2>();
   }
+  // At(yaw) completing its rows one and two, top = TopRowsAt(yaw), with the third.
+  Mat3 At(const Yaw& yaw, const Eigen::Matrix<double, 2, 3>& top) const {
+    Mat3 M;
+    M.topRows<2>() = top;
+    M.row(2) = K0.row(2) + yaw.c * K1.row(2) + yaw.s * K2.row(2);
+    return M;
+  }
   // The same rotations with the yaw measured 90 degrees later: At(yaw) of the result equals
   // At(yaw + 90) of this one.
   YawFamily Rotated90() const { return {K0, K2, -K1}; }
@@ -58,14 +65,48 @@ inline QuadVec Cayley(const Vec3& k0, const Vec3& k1, const Vec3& k2) {
   out.z.c = {k0.z() + k1.z(), 2.0 * k2.z(), k0.z() - k1.z()};
   return out;
 }
-YawFamily MakeYawFamily(const Mat3& R1, const Mat3& R2);
+inline QuadVec YawFamily::CayleyTimes(const Vec3& v) const {
+  const Vec3 k0 = K0 * v, k1 = K1 * v, k2 = K2 * v;
+  return Cayley(k0, k1, k2);
+}
+inline QuadVec YawFamily::CayleyTimesPoint(const Vec2& x) const {
+  const Vec3 k0 = K0.col(0) * x.x() + K0.col(1) * x.y();
+  const Vec3 k1 = K1.col(0) * x.x() + K1.col(1) * x.y();
+  const Vec3 k2 = K2.col(0) * x.x() + K2.col(1) * x.y();
+  return Cayley(k0, k1, k2);
+}
+inline QuadVec YawFamily::CayleyTimesAxis() const {
+  return Cayley(K0.col(2), K1.col(2), K2.col(2));
+}
+
+inline YawFamily MakeYawFamily(const Mat3& R1, const Mat3& R2) {
+  // Ry = E + cos (I - E) + sin J with E = e_y e_y^T and J = e_x e_z^T - e_z e_x^T, so with a_i the
+  // rows of R2 and b_i those of R1 (as columns): K0 = a1 b1^T, K1 = a0 b0^T + a2 b2^T and
+  // K2 = a0 b2^T - a2 b0^T; outer products, a third fewer products than R2^T (.) R1.
+  YawFamily family;
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      family.K0(i, j) = R2(1, i) * R1(1, j);
+      family.K1(i, j) = R2(0, i) * R1(0, j) + R2(2, i) * R1(2, j);
+      family.K2(i, j) = R2(0, i) * R1(2, j) - R2(2, i) * R1(0, j);
+    }
+  }
+  return family;
+}
 
 // The z1-linear third equation N(s) + z1 D(s) = 0 of one correspondence, with M~(s) [x1, y1, 0].
 struct ThirdRow {
   Quad N, D;
   QuadVec P;
 };
-ThirdRow MakeThirdRow(const YawFamily& family, const QuadVec& Q, const Vec2& x1, const Vec2& x2);
+inline ThirdRow MakeThirdRow(const YawFamily& family, const QuadVec& Q, const Vec2& x1,
+                             const Vec2& x2) {
+  ThirdRow row;
+  row.P = family.CayleyTimesPoint(x1);
+  row.N = x2.x() * row.P.y - x2.y() * row.P.x;
+  row.D = x2.x() * Q.y - x2.y() * Q.x;
+  return row;
+}
 
 // A valid alignment (unit gravity row, determinant 1): rejects the zero matrix a zero-length
 // gravity leaves and anything non-finite (NaN fails both comparisons). Inline, as are the other
@@ -326,12 +367,14 @@ inline bool DirectionsCoincide(const Vec3& m, const Vec3& r2) {
          kExactSine * kExactSine * (m.squaredNorm() * r2.squaredNorm());
 }
 // RaysAgree, which also clears *exact unless the rays coincide.
-inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact) {
-  if (!(r1.z() > 0) || !(r2.z() > 0)) return false;
-  const Vec3 m = M * r1;
-  if (!DirectionsAgree(m, r2)) return false;
+// The same with m = M r1 already at hand (r1 in front): r2 in front and agreeing with m.
+inline bool MappedRayAgrees(const Vec3& m, const Vec3& r2, bool* exact) {
+  if (!(r2.z() > 0) || !DirectionsAgree(m, r2)) return false;
   *exact = *exact && DirectionsCoincide(m, r2);
   return true;
+}
+inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact) {
+  return r1.z() > 0 && MappedRayAgrees(M * r1, r2, exact);
 }
 
 // The second equations, read with rotation M and known r1, are linear in z2: each correspondence
@@ -340,9 +383,31 @@ inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact
 struct SecondCameraFit {
   double ata[3] = {0, 0, 0};  // Normal matrix entries (00, 01, 11).
   double atb[2] = {0, 0};
-  void Add(const Mat3& M, const Vec3& r1, const Vec2& x2);
-  bool SolveF(double* f2) const;                   // tau2 = 0.
-  bool SolveFTau(double* f2, double* tau2) const;  // Both.
+  // One correspondence, m = M r1.
+  void Add(const Vec3& m, const Vec2& x2) {
+    const double b = x2.squaredNorm();
+    const double w = m.x() * m.x() + m.y() * m.y();
+    const double rhs = m.z() * (x2.x() * m.x() + x2.y() * m.y());
+    ata[0] += w;
+    ata[1] += w * b;
+    ata[2] += w * b * b;
+    atb[0] += rhs;
+    atb[1] += rhs * b;
+  }
+  // tau2 = 0.
+  bool SolveF(double* f2) const {
+    if (!(ata[0] > 0)) return false;
+    *f2 = atb[0] / ata[0];
+    return std::isfinite(*f2);
+  }
+  // Both.
+  bool SolveFTau(double* f2, double* tau2) const {
+    const double det = ata[0] * ata[2] - ata[1] * ata[1];
+    if (!(std::abs(det) > 1e-12 * ata[0] * ata[2])) return false;
+    *f2 = (ata[2] * atb[0] - ata[1] * atb[1]) / det;
+    *tau2 = (ata[0] * atb[1] - ata[1] * atb[0]) / det;
+    return std::isfinite(*f2) && std::isfinite(*tau2);
+  }
 };
 
 // Gauss-Newton on every equation of a sample, in a solver's own K unknowns (the first is the Cayley

@@ -69,11 +69,9 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
     }
     return true;
   };
-  // Only feasible roots that are not exact already are refined; the refined solution must stay
+  // A feasible root is refined unless it is exact already; the refined solution must stay
   // feasible.
-  const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f1, double f2) {
-    bool exact;
-    if (!feasible(M, f1, f2, &exact)) return;
+  const auto emit = [&](cayley::Yaw yaw, Mat3 M, double f1, double f2, bool exact) {
     if (!exact) {
       Refine(family, x1, x2, &yaw, &M, &f1, &f2);
       if (!feasible(M, f1, f2, &exact)) return;
@@ -86,7 +84,9 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
     if (SolveIdentity(x1, x2, &f1, &f2)) {
       const Vec3 r1(x1[0].x(), x1[0].y(), f1), r2(x2[0].x(), x2[0].y(), f2);
       const cayley::Yaw yaw = cayley::YawBetween(r1, r2);
-      emit(yaw, family.At(yaw), f1, f2);
+      const Mat3 M = family.At(yaw);
+      bool exact;
+      if (feasible(M, f1, f2, &exact)) emit(yaw, M, f1, f2, exact);
     }
     return out->size;
   }
@@ -100,21 +100,34 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
   cayley::Yaw yaws[cayley::kMaxYaws];
   const int count = cayley::CayleyYaws<4>(family, build, yaws);
   for (int i = 0; i < count; ++i) {
-    const Mat3 M = family.At(yaws[i]);
-    // f1 by least squares over both third rows, then f2 over both points' rows one and two.
+    // f1 by least squares over both third rows, which read only rows one and two of the rotation:
+    // a root with f1 <= 0 is rejected before the third is built.
+    const Eigen::Matrix<double, 2, 3> top = family.TopRowsAt(yaws[i]);
     double num = 0, den = 0;
     for (int j = 0; j < 2; ++j) {
       double N, D;
-      cayley::ThirdRowAt(M, x1[j], x2[j], &N, &D);
+      cayley::ThirdRowAt(top, x1[j], x2[j], &N, &D);
       num -= N * D;
       den += D * D;
     }
     if (!(den > 1e-20)) continue;
     const double f1 = num / den;
+    if (!(f1 > 0)) continue;
+    // f2 over both points' rows one and two, with the rays M r1 that the feasibility test reads.
+    const Mat3 M = family.At(yaws[i], top);
+    Vec3 m[2];
     cayley::SecondCameraFit fit;
-    for (int j = 0; j < 2; ++j) fit.Add(M, Vec3(x1[j].x(), x1[j].y(), f1), x2[j]);
+    for (int j = 0; j < 2; ++j) {
+      m[j] = M * Vec3(x1[j].x(), x1[j].y(), f1);
+      fit.Add(m[j], x2[j]);
+    }
     double f2;
-    if (fit.SolveF(&f2)) emit(yaws[i], M, f1, f2);
+    if (!fit.SolveF(&f2)) continue;
+    bool exact = true, agree = true;
+    for (int j = 0; j < 2 && agree; ++j) {
+      agree = cayley::MappedRayAgrees(m[j], Vec3(x2[j].x(), x2[j].y(), f2), &exact);
+    }
+    if (agree) emit(yaws[i], M, f1, f2, exact);
   }
   return out->size;
 }

@@ -109,7 +109,7 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
       ok = cayley::DepthFromThirdRow(top, x1[k], x2[k], &z1[k]) && z1[k] > 0;
     }
     if (!ok) continue;
-    const Mat3 M = family.At(yaws[i]);
+    const Mat3 M = family.At(yaws[i], top);
     const double mean_a = (a[0] + a[1] + a[2]) / 3, mean_z = (z1[0] + z1[1] + z1[2]) / 3;
     double saa = 0, saz = 0;
     for (int k = 0; k < 3; ++k) {
@@ -119,11 +119,25 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
     if (!(saa > 1e-18)) continue;
     const double tau1 = saz / saa, f1 = mean_z - tau1 * mean_a;
     if (!(f1 > 0)) continue;
+    // f2, tau2 over the three points' rows one and two, with the rays M r1 that the feasibility
+    // test reads.
+    Vec3 m[3];
+    bool in_front = true;
     cayley::SecondCameraFit fit;
-    for (int k = 0; k < 3; ++k) fit.Add(M, Vec3(x1[k].x(), x1[k].y(), f1 + tau1 * a[k]), x2[k]);
+    for (int k = 0; k < 3; ++k) {
+      const double z1_fitted = f1 + tau1 * a[k];
+      in_front = in_front && z1_fitted > 0;
+      m[k] = M * Vec3(x1[k].x(), x1[k].y(), z1_fitted);
+      fit.Add(m[k], x2[k]);
+    }
     Intrinsics p{f1, tau1, 0, 0};
-    bool exact;
-    if (!fit.SolveFTau(&p.f2, &p.tau2) || !feasible(M, p, &exact)) continue;
+    if (!in_front || !fit.SolveFTau(&p.f2, &p.tau2) || !(p.f2 > 0)) continue;
+    bool exact = true, agree = true;
+    for (int k = 0; k < 3 && agree; ++k) {
+      const Vec3 r2(x2[k].x(), x2[k].y(), p.f2 + p.tau2 * b[k]);
+      agree = cayley::MappedRayAgrees(m[k], r2, &exact);
+    }
+    if (!agree) continue;
     // Only feasible roots that are not exact already are refined; the refined solution must stay
     // feasible.
     cayley::Yaw yaw = yaws[i];

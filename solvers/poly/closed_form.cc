@@ -86,20 +86,20 @@ struct Shape {
   double gap_bits;  // ...and by how much.
 };
 
-// Fast sufficient test that AnalyzeShape would find nothing: every coefficient non-zero, the
-// leading one not negligible, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the exponents
-// reaching kGapBits (it bounds the gap at j from above) and, for a quartic, a spread below
-// kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers).
+// Fast sufficient test that AnalyzeShape would find nothing: every coefficient normal (so not
+// zero), the leading one not negligible, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the
+// exponents reaching kGapBits (it bounds the gap at j from above) and, for a quartic, a spread
+// below kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers).
 // True for almost every input.
 template <int N>
 bool Balanced(const double* p) {
   if (!(std::abs(p[N]) > 2.0 * kDropTolerance)) return false;  // max |p_i| < 2.
   int log_mag[N + 1];
-  for (int k = 0; k <= N; ++k) {
-    if (p[k] == 0.0) return false;
-    log_mag[k] = static_cast<int>((std::bit_cast<std::uint64_t>(p[k]) >> 52) & 0x7ff);
-  }
   bool balanced = true;
+  for (int k = 0; k <= N; ++k) {
+    log_mag[k] = static_cast<int>((std::bit_cast<std::uint64_t>(p[k]) >> 52) & 0x7ff);
+    balanced &= log_mag[k] != 0;  // Zero or subnormal.
+  }
   for (int j = 1; j < N; ++j) {
     balanced &= 2 * log_mag[j] - log_mag[j - 1] - log_mag[j + 1] < static_cast<int>(kGapBits);
   }
