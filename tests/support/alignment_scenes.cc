@@ -16,8 +16,8 @@ double Deg(double rad) { return rad * 180.0 / M_PI; }
 
 // A random rotation of Gaussian angle (sigma_deg) about a random axis.
 Mat3 RandomSmallRotation(double sigma_deg, std::mt19937_64& rng) {
+  const Vec3 axis = RandomUnitVector(rng);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Vec3 axis = DrawVec3(normal, normal, normal, rng).normalized();
   return Eigen::AngleAxisd(Rad(sigma_deg) * normal(rng), axis).toRotationMatrix();
 }
 
