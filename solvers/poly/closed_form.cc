@@ -43,6 +43,11 @@ constexpr double kGapBits = 12.0;
 constexpr double kSpreadBits = 8.0;
 constexpr double kMinSplitGapBits = 4.0;
 
+// Roots further than 2^kMaxRootBits from 1 in magnitude are solved for t = x / 2^e, 2^e their
+// geometric mean: the depressed forms raise the roots' scale to powers up to the sixth (the
+// cubic's discriminant h^2 + g^3), which leave the double range for roots beyond about 2^170.
+constexpr int kMaxRootBits = 64;
+
 // A Newton step smaller than this (relative) has converged: the next would be of its square.
 constexpr double kConvergedStep = 0x1p-30;
 
@@ -84,10 +89,11 @@ struct Shape {
   int degree;       // After dropping negligible top coefficients.
   int split;        // 0, or the index at which the roots separate (see kGapBits and kSpreadBits)...
   double gap_bits;  // ...and by how much.
+  int root_exponent = 0;  // With neither: e when the roots are about 2^e, beyond kMaxRootBits.
 };
 
 // Fast sufficient test that AnalyzeShape would find nothing: every coefficient normal (so not
-// zero), the leading one not negligible, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the
+// zero), the leading one not negligible, roots within 2^kMaxRootBits of 1, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the
 // exponents reaching kGapBits (it bounds the gap at j from above) and, for a quartic, a spread
 // below kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers).
 // True for almost every input.
@@ -100,6 +106,7 @@ bool Balanced(const double* p) {
     log_mag[k] = static_cast<int>((std::bit_cast<std::uint64_t>(p[k]) >> 52) & 0x7ff);
     balanced &= log_mag[k] != 0;  // Zero or subnormal.
   }
+  balanced &= std::abs(log_mag[0] - log_mag[N]) < N * kMaxRootBits;  // |p0 / pN| = prod |roots|.
   for (int j = 1; j < N; ++j) {
     balanced &= 2 * log_mag[j] - log_mag[j - 1] - log_mag[j + 1] < static_cast<int>(kGapBits);
   }
@@ -150,6 +157,11 @@ Shape AnalyzeShape(const double* p) {
       shape.split = j;
       shape.gap_bits = widest;
     }
+  }
+  // Unsplit roots of one magnitude, their geometric mean |p0 / pN|^(1/N) (a zero root splits).
+  const int mean_exponent = static_cast<int>(log_mag[0] - log_mag[N]) / N;
+  if (shape.split == 0 && p[0] != 0.0 && std::abs(mean_exponent) > kMaxRootBits) {
+    shape.root_exponent = mean_exponent;
   }
   return shape;
 }
@@ -413,6 +425,22 @@ int SolveDegree(const double* p, int degree, double* roots) {
   return 0;
 }
 
+// Roots of p (degree N) that are about 2^e: those of q(t) = p(2^e t), whose are about 1, times
+// 2^e. q_i = p_i 2^(e i) is rescaled to max-norm 1 in the same step, so that none of its
+// coefficients leaves the double range; every factor is a power of two.
+template <int N>
+int SolveScaledRoots(const double* p, int e, double* roots) {
+  int top = std::numeric_limits<int>::min();
+  for (int i = 0; i <= N; ++i) {
+    if (p[i] != 0.0) top = std::max(top, std::ilogb(p[i]) + e * i);
+  }
+  double q[N + 1];
+  for (int i = 0; i <= N; ++i) q[i] = std::ldexp(p[i], e * i - top);
+  const int n = SolveDegree(q, N, roots);
+  for (int i = 0; i < n; ++i) roots[i] = std::ldexp(roots[i], e);
+  return n;
+}
+
 // Roots of p with the negligible coefficients above index degree dropped, polished on p itself
 // (harmless if the dropped part is noise, exact digits if it is a legitimate huge root).
 template <int N>
@@ -508,6 +536,7 @@ PLUMB_HOT_PATH int SolveCubic(const double c[4], double roots[3]) {
   const Shape shape = AnalyzeShape<3>(p);
   if (shape.degree < 3) return SolveDropped<3>(p, shape.degree, roots);
   if (shape.split > 0) return SolveSplit<3>(p, shape, roots);
+  if (shape.root_exponent != 0) return SolveScaledRoots<3>(p, shape.root_exponent, roots);
   // Monic x^3 + a x^2 + b x + d, depressed by x = t - a/3 to t^3 + 3 g t + 2 h.
   const double a = p[2] / p[3], b = p[1] / p[3], d = p[0] / p[3];
   const double shift = a * kThird;
@@ -534,6 +563,7 @@ PLUMB_HOT_PATH int SolveQuartic(const double c[5], double roots[4]) {
   const Shape shape = AnalyzeShape<4>(p);
   if (shape.degree < 4) return SolveDropped<4>(p, shape.degree, roots);
   if (shape.split > 0) return SolveSplit<4>(p, shape, roots);
+  if (shape.root_exponent != 0) return SolveScaledRoots<4>(p, shape.root_exponent, roots);
   // Monic x^4 + a x^3 + b x^2 + cc x + d, depressed by x = y - a/4 to y^4 + P y^2 + Q y + R.
   const double inv = 1.0 / p[4];
   const double a = p[3] * inv, b = p[2] * inv, cc = p[1] * inv, d = p[0] * inv;

@@ -9,7 +9,9 @@
 //    resolvent cubic, the factorisation chosen by its residual (near-biquadratic cases).
 //  Cubic and quartic roots are polished by Newton steps on the original polynomial; roots far
 //  apart in magnitude (a Newton-polygon gap of 2^12) are solved from the factors of an exact
-//  splitting, where depressing would lose the small ones.
+//  splitting, where depressing would lose the small ones. Roots of one magnitude far from 1
+//  (beyond 2^64) are solved for x / 2^e, an exact change of variable, so that the powers of the
+//  roots the depressed forms build stay in the double range.
 // Degree drop: top coefficients are dropped when all are below 1e-14 of the largest and the roots
 // they carry are 2^12 times beyond the others (a rounding-noise leading coefficient), so
 // polynomials whose roots are merely all large keep their degree.

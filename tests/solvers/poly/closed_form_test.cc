@@ -207,6 +207,29 @@ TEST_P(ClosedFormTest, ScalingTheCoefficientsKeepsTheRoots) {
   }
 }
 
+TEST_P(ClosedFormTest, RootsOfEveryMagnitude) {
+  // Roots scaled by 2^e for every e whose polynomial has normal coefficients (|r|^degree within
+  // the double range), with and without complex pairs: the depressed forms, in up to sixth powers
+  // of the roots, would leave the range beyond about 2^170 without a change of variable.
+  const int degree = GetParam();
+  std::mt19937_64 rng(500 + degree);
+  const int max_exponent = 1000 / degree - 8;
+  for (int e = -max_exponent; e <= max_exponent; e += 4) {
+    for (int num_pairs = 0; 2 * num_pairs <= degree - 1; ++num_pairs) {
+      std::vector<double> roots = SeparatedRoots(degree - 2 * num_pairs, 10.0, 0.3, rng);
+      std::vector<Complex> pairs;
+      for (int i = 0; i < num_pairs; ++i) pairs.push_back(RandomComplex(10.0, 0.1, rng));
+      for (double& r : roots) r = std::ldexp(r, e);
+      for (Complex& z : pairs) z = Complex(std::ldexp(z.real(), e), std::ldexp(z.imag(), e));
+      double found[4];
+      const int n = Solve(Expand(roots, pairs, RandomLead(rng)), found);
+      for (int i = 0; i < n; ++i) found[i] = std::ldexp(found[i], -e);
+      for (double& r : roots) r = std::ldexp(r, -e);
+      ASSERT_TRUE(RootsMatch(found, n, roots, 1e-9)) << "2^" << e << ", " << num_pairs << " pairs";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Degrees, ClosedFormTest, ::testing::Values(2, 3, 4),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return "Degree" + std::to_string(info.param);
