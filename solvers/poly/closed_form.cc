@@ -93,10 +93,10 @@ struct Shape {
 };
 
 // Fast sufficient test that AnalyzeShape would find nothing: every coefficient normal (so not
-// zero), the leading one not negligible, roots within 2^kMaxRootBits of 1, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the
-// exponents reaching kGapBits (it bounds the gap at j from above) and, for a quartic, a spread
-// below kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers).
-// True for almost every input.
+// zero), the leading one not negligible, roots within 2^kMaxRootBits of 1, no local concavity
+// 2 L_j - L_{j-1} - L_{j+1} of the exponents reaching kGapBits (it bounds the gap at j from above)
+// and, for a quartic, a spread below kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4,
+// to stay in integers). True for almost every input.
 template <int N>
 bool Balanced(const double* p) {
   if (!(std::abs(p[N]) > 2.0 * kDropTolerance)) return false;  // max |p_i| < 2.
