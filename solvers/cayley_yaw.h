@@ -83,13 +83,12 @@ inline YawFamily MakeYawFamily(const Mat3& R1, const Mat3& R2) {
   // Ry = E + cos (I - E) + sin J with E = e_y e_y^T and J = e_x e_z^T - e_z e_x^T, so with a_i the
   // rows of R2 and b_i those of R1 (as columns): K0 = a1 b1^T, K1 = a0 b0^T + a2 b2^T and
   // K2 = a0 b2^T - a2 b0^T; outer products, a third fewer products than R2^T (.) R1.
+  const Vec3 a0 = R2.row(0).transpose(), a1 = R2.row(1).transpose(), a2 = R2.row(2).transpose();
   YawFamily family;
   for (int j = 0; j < 3; ++j) {
-    for (int i = 0; i < 3; ++i) {
-      family.K0(i, j) = R2(1, i) * R1(1, j);
-      family.K1(i, j) = R2(0, i) * R1(0, j) + R2(2, i) * R1(2, j);
-      family.K2(i, j) = R2(0, i) * R1(2, j) - R2(2, i) * R1(0, j);
-    }
+    family.K0.col(j) = a1 * R1(1, j);
+    family.K1.col(j) = a0 * R1(0, j) + a2 * R1(2, j);
+    family.K2.col(j) = a0 * R1(2, j) - a2 * R1(0, j);
   }
   return family;
 }

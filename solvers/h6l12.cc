@@ -73,11 +73,12 @@ bool SolveThirdRowAndMu2(const Sample& s, const Vec3& h1, const Vec3& h2, double
     const Vec2 a = s.a(i), b = s.b(i);
     const Vec3 p1(a.x(), a.y(), 1 + mu1 * a.squaredNorm());
     const double rho2 = b.squaredNorm(), g1 = h1.dot(p1), g2 = h2.dot(p1);
-    Vec4 row;
-    row << b.y() * p1, -rho2 * g2;
+    // Rows spelled out: a 3-vector in a 4-vector's comma initializer, vectorised for AVX, reads as
+    // a four-wide load to GCC's bounds warning (-march=native).
+    Vec4 row(b.y() * p1.x(), b.y() * p1.y(), b.y() * p1.z(), -rho2 * g2);
     normal += row * row.transpose();
     rhs += g2 * row;
-    row << -b.x() * p1, rho2 * g1;
+    row = Vec4(-b.x() * p1.x(), -b.x() * p1.y(), -b.x() * p1.z(), rho2 * g1);
     normal += row * row.transpose();
     rhs -= g1 * row;
   }
