@@ -365,13 +365,14 @@ inline bool DirectionsCoincide(const Vec3& m, const Vec3& r2) {
   return m.cross(r2).squaredNorm() <=
          kExactSine * kExactSine * (m.squaredNorm() * r2.squaredNorm());
 }
-// RaysAgree, which also clears *exact unless the rays coincide.
-// The same with m = M r1 already at hand (r1 in front): r2 in front and agreeing with m.
+// With m = M r1 already at hand (r1 in front): r2 in front and agreeing with m; also clears *exact
+// unless the two coincide.
 inline bool MappedRayAgrees(const Vec3& m, const Vec3& r2, bool* exact) {
   if (!(r2.z() > 0) || !DirectionsAgree(m, r2)) return false;
   *exact = *exact && DirectionsCoincide(m, r2);
   return true;
 }
+// RaysAgree, which also clears *exact unless the rays coincide.
 inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact) {
   return r1.z() > 0 && MappedRayAgrees(M * r1, r2, exact);
 }

@@ -89,7 +89,7 @@ struct Shape {
   int degree;       // After dropping negligible top coefficients.
   int split;        // 0, or the index at which the roots separate (see kGapBits and kSpreadBits)...
   double gap_bits;  // ...and by how much.
-  int root_exponent = 0;  // With neither: e when the roots are about 2^e, beyond kMaxRootBits.
+  int root_exponent = 0;  // No drop, no split: e if all roots are about 2^e, |e| > kMaxRootBits.
 };
 
 // Fast sufficient test that AnalyzeShape would find nothing: every coefficient normal (so not
@@ -425,7 +425,7 @@ int SolveDegree(const double* p, int degree, double* roots) {
   return 0;
 }
 
-// Roots of p (degree N) that are about 2^e: those of q(t) = p(2^e t), whose are about 1, times
+// Roots of p (degree N) that are about 2^e: the roots of q(t) = p(2^e t), which are about 1, times
 // 2^e. q_i = p_i 2^(e i) is rescaled to max-norm 1 in the same step, so that none of its
 // coefficients leaves the double range; every factor is a power of two.
 template <int N>
