@@ -372,10 +372,6 @@ inline bool MappedRayAgrees(const Vec3& m, const Vec3& r2, bool* exact) {
   *exact = *exact && DirectionsCoincide(m, r2);
   return true;
 }
-// RaysAgree, which also clears *exact unless the rays coincide.
-inline bool RaysAgree(const Mat3& M, const Vec3& r1, const Vec3& r2, bool* exact) {
-  return r1.z() > 0 && MappedRayAgrees(M * r1, r2, exact);
-}
 
 // The second equations, read with rotation M and known r1, are linear in z2: each correspondence
 // gives z2 m_y = y2 m_z and z2 m_x = x2 m_z with m = M r1. These accumulate their least squares

@@ -59,15 +59,23 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
   if (!((x1[1] - x1[0]).squaredNorm() > 1e-18)) return 0;
 
   const cayley::YawFamily family = cayley::MakeYawFamily(g.R1_align, g.R2_align);
-  // *exact says whether all sample rays agree to rounding.
-  const auto feasible = [&](const Mat3& M, double f1, double f2, bool* exact) {
+  // The sample rays m_j = M r1_j, which camera 2's fit and the feasibility test both read.
+  const auto rays = [&](const Mat3& M, double f1, Vec3 m[2]) {
+    for (int j = 0; j < 2; ++j) m[j] = M * Vec3(x1[j].x(), x1[j].y(), f1);
+  };
+  // Positive focals and every m_j agreeing with r2_j; *exact says whether all agree to rounding.
+  const auto agree = [&](const Vec3 m[2], double f1, double f2, bool* exact) {
     if (!(f1 > 0) || !(f2 > 0)) return false;
     *exact = true;
     for (int j = 0; j < 2; ++j) {
-      const Vec3 r1(x1[j].x(), x1[j].y(), f1), r2(x2[j].x(), x2[j].y(), f2);
-      if (!cayley::RaysAgree(M, r1, r2, exact)) return false;
+      if (!cayley::MappedRayAgrees(m[j], Vec3(x2[j].x(), x2[j].y(), f2), exact)) return false;
     }
     return true;
+  };
+  const auto feasible = [&](const Mat3& M, double f1, double f2, bool* exact) {
+    Vec3 m[2];
+    rays(M, f1, m);
+    return agree(m, f1, f2, exact);
   };
   // A feasible root is refined unless it is exact already; the refined solution must stay
   // feasible.
@@ -113,21 +121,15 @@ PLUMB_HOT_PATH int h2f12_gravity(const GravityPair& g, const Vec2 x1_px[2], cons
     if (!(den > 1e-20)) continue;
     const double f1 = num / den;
     if (!(f1 > 0)) continue;
-    // f2 over both points' rows one and two, with the rays M r1 that the feasibility test reads.
+    // f2 over both points' rows one and two.
     const Mat3 M = family.At(yaws[i], top);
     Vec3 m[2];
+    rays(M, f1, m);
     cayley::SecondCameraFit fit;
-    for (int j = 0; j < 2; ++j) {
-      m[j] = M * Vec3(x1[j].x(), x1[j].y(), f1);
-      fit.Add(m[j], x2[j]);
-    }
+    for (int j = 0; j < 2; ++j) fit.Add(m[j], x2[j]);
     double f2;
-    if (!fit.SolveF(&f2)) continue;
-    bool exact = true, agree = true;
-    for (int j = 0; j < 2 && agree; ++j) {
-      agree = cayley::MappedRayAgrees(m[j], Vec3(x2[j].x(), x2[j].y(), f2), &exact);
-    }
-    if (agree) emit(yaws[i], M, f1, f2, exact);
+    bool exact;
+    if (fit.SolveF(&f2) && agree(m, f1, f2, &exact)) emit(yaws[i], M, f1, f2, exact);
   }
   return out->size;
 }

@@ -88,16 +88,25 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
 
   const double lambda1_from_mu = g.distortion_scale_px * g.distortion_scale_px / (scale * scale);
   const double lambda2_from_mu = g.Scale2() * g.Scale2() / (scale * scale);
-  // *exact says whether all sample rays agree to rounding.
-  const auto feasible = [&](const Mat3& M, const Intrinsics& p, bool* exact) {
+  // The sample rays m_k = M r1_k, which camera 2's fit and the feasibility test both read.
+  const auto rays = [&](const Mat3& M, const Intrinsics& p, Vec3 m[3]) {
+    for (int k = 0; k < 3; ++k) m[k] = M * Vec3(x1[k].x(), x1[k].y(), p.f1 + p.tau1 * a[k]);
+  };
+  // Positive focals and depths, every m_k agreeing with r2_k; *exact says whether all agree to
+  // rounding.
+  const auto agree = [&](const Vec3 m[3], const Intrinsics& p, bool* exact) {
     if (!(p.f1 > 0) || !(p.f2 > 0)) return false;
     *exact = true;
     for (int k = 0; k < 3; ++k) {
-      const Vec3 r1(x1[k].x(), x1[k].y(), p.f1 + p.tau1 * a[k]);
       const Vec3 r2(x2[k].x(), x2[k].y(), p.f2 + p.tau2 * b[k]);
-      if (!cayley::RaysAgree(M, r1, r2, exact)) return false;
+      if (!(p.f1 + p.tau1 * a[k] > 0) || !cayley::MappedRayAgrees(m[k], r2, exact)) return false;
     }
     return true;
+  };
+  const auto feasible = [&](const Mat3& M, const Intrinsics& p, bool* exact) {
+    Vec3 m[3];
+    rays(M, p, m);
+    return agree(m, p, exact);
   };
   for (int i = 0; i < count; ++i) {
     // f1, tau1: the line z1 = f1 + tau1 a through the three (a_k, z1_k), by least squares. Roots
@@ -119,25 +128,14 @@ PLUMB_HOT_PATH int h3l12f12_gravity(const GravityPair& g, const Vec2 x1_px[3], c
     if (!(saa > 1e-18)) continue;
     const double tau1 = saz / saa, f1 = mean_z - tau1 * mean_a;
     if (!(f1 > 0)) continue;
-    // f2, tau2 over the three points' rows one and two, with the rays M r1 that the feasibility
-    // test reads.
-    Vec3 m[3];
-    bool in_front = true;
-    cayley::SecondCameraFit fit;
-    for (int k = 0; k < 3; ++k) {
-      const double z1_fitted = f1 + tau1 * a[k];
-      in_front = in_front && z1_fitted > 0;
-      m[k] = M * Vec3(x1[k].x(), x1[k].y(), z1_fitted);
-      fit.Add(m[k], x2[k]);
-    }
+    // f2, tau2 over the three points' rows one and two.
     Intrinsics p{f1, tau1, 0, 0};
-    if (!in_front || !fit.SolveFTau(&p.f2, &p.tau2) || !(p.f2 > 0)) continue;
-    bool exact = true, agree = true;
-    for (int k = 0; k < 3 && agree; ++k) {
-      const Vec3 r2(x2[k].x(), x2[k].y(), p.f2 + p.tau2 * b[k]);
-      agree = cayley::MappedRayAgrees(m[k], r2, &exact);
-    }
-    if (!agree) continue;
+    Vec3 m[3];
+    rays(M, p, m);
+    cayley::SecondCameraFit fit;
+    for (int k = 0; k < 3; ++k) fit.Add(m[k], x2[k]);
+    bool exact;
+    if (!fit.SolveFTau(&p.f2, &p.tau2) || !agree(m, p, &exact)) continue;
     // Only feasible roots that are not exact already are refined; the refined solution must stay
     // feasible.
     cayley::Yaw yaw = yaws[i];
