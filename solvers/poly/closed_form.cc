@@ -92,38 +92,46 @@ struct Shape {
   int root_exponent = 0;  // No drop, no split: e if all roots are about 2^e, |e| > kMaxRootBits.
 };
 
-// Fast sufficient test that AnalyzeShape would find nothing: every coefficient normal (so not
-// zero), the leading one not negligible, roots within 2^kMaxRootBits of 1, no local concavity
-// 2 L_j - L_{j-1} - L_{j+1} of the exponents reaching kGapBits (it bounds the gap at j from above)
-// and, for a quartic, a spread below kSpreadBits (AnalyzeShape's slopes times 12, the lcm of 1..4,
-// to stay in integers). True for almost every input.
+// The fast front end, true for almost every input: p = c scaled to max |p_i| in [1, 2) (as
+// Normalize) where AnalyzeShape would find nothing, by a sufficient test on the exponents L_k of c
+// (one read serves the finiteness, the scale and the test): every coefficient normal and finite
+// and normal still once scaled, the leading one not negligible (|p_N| >= 2^-45), roots within
+// 2^kMaxRootBits of 1, no local concavity 2 L_j - L_{j-1} - L_{j+1} of the exponents reaching
+// kGapBits (it bounds the gap at j from above) and, for a quartic, a spread below kSpreadBits
+// (AnalyzeShape's slopes times 12, the lcm of 1..4, to stay in integers). False otherwise, with p
+// unset: the caller takes the full path.
 template <int N>
-bool Balanced(const double* p) {
-  if (!(std::abs(p[N]) > 2.0 * kDropTolerance)) return false;  // max |p_i| < 2.
-  int log_mag[N + 1];
-  bool balanced = true;
+bool NormalizeBalanced(const double* c, double* p) {
+  int L[N + 1];
+  int lowest = 0x7ff, highest = 0;
   for (int k = 0; k <= N; ++k) {
-    log_mag[k] = static_cast<int>((std::bit_cast<std::uint64_t>(p[k]) >> 52) & 0x7ff);
-    balanced &= log_mag[k] != 0;  // Zero or subnormal.
+    L[k] = static_cast<int>((std::bit_cast<std::uint64_t>(c[k]) >> 52) & 0x7ff);
+    lowest = std::min(lowest, L[k]);
+    highest = std::max(highest, L[k]);
   }
-  balanced &= std::abs(log_mag[0] - log_mag[N]) < N * kMaxRootBits;  // |p0 / pN| = prod |roots|.
+  // Zero or subnormal; infinite or NaN (or too large to scale by a normal factor); subnormal once
+  // scaled.
+  bool balanced = lowest != 0 && highest <= 2045 && highest - lowest <= 1022;
+  balanced &= highest - L[N] <= 45;                      // 2^-45 > 2 kDropTolerance.
+  balanced &= std::abs(L[0] - L[N]) < N * kMaxRootBits;  // |p0 / pN| = prod |roots|.
   for (int j = 1; j < N; ++j) {
-    balanced &= 2 * log_mag[j] - log_mag[j - 1] - log_mag[j + 1] < static_cast<int>(kGapBits);
+    balanced &= 2 * L[j] - L[j - 1] - L[j + 1] < static_cast<int>(kGapBits);
   }
   if constexpr (N == 4) {
-    const int* L = log_mag;
     const int largest =
         std::max({12 * (L[3] - L[4]), 6 * (L[2] - L[4]), 4 * (L[1] - L[4]), 3 * (L[0] - L[4])});
     const int smallest =
         std::min({12 * (L[0] - L[1]), 6 * (L[0] - L[2]), 4 * (L[0] - L[3]), 3 * (L[0] - L[4])});
     balanced &= largest - smallest < 12 * static_cast<int>(kSpreadBits);
   }
-  return balanced;
+  if (!balanced) return false;
+  const double scale = std::bit_cast<double>(static_cast<std::uint64_t>(2046 - highest) << 52);
+  for (int k = 0; k <= N; ++k) p[k] = c[k] * scale;
+  return true;
 }
 
 template <int N>
 Shape AnalyzeShape(const double* p) {
-  if (Balanced<N>(p)) return {N, 0, 0.0};
   double log_mag[N + 1];
   for (int k = 0; k <= N; ++k) log_mag[k] = Log2Magnitude(p[k]);
   double gap[N];
@@ -187,6 +195,18 @@ bool Normalize(const double* c, double* p) {
   if (m == 0.0) return false;
   const double s = InversePowerOfTwo(m);
   for (int i = 0; i <= N; ++i) p[i] = c[i] * s;
+  return true;
+}
+
+// p = c normalised (max |p_i| in [1, 2)) and its shape; false when c is not finite or all zero.
+template <int N>
+bool Prepare(const double* c, double* p, Shape* shape) {
+  if (NormalizeBalanced<N>(c, p)) {
+    *shape = {N, 0, 0.0};
+    return true;
+  }
+  if (!AllFinite<N>(c) || !Normalize<N>(c, p)) return false;
+  *shape = AnalyzeShape<N>(p);
   return true;
 }
 
@@ -473,16 +493,17 @@ int SolveFactor(const double* factor, int degree, const double* p, double* roots
   return n;
 }
 
-// Roots of p whose roots fall apart in magnitude at index j (gap of at least kGapBits): p is
-// factored as A B, A of degree j carrying the small roots, B of degree N - j the large ones with
-// B(0) = 1. Starting from A = p[0..j], B = p[j..N] / p[j] (each off by about 2^-gap), alternate
+// Factors p whose roots fall apart in magnitude at index j (gap of at least kGapBits) as A B, A of
+// degree j carrying the small roots, B of degree N - j the large ones with B(0) = 1, and returns
+// the roots of both. Starting from A = p[0..j], B = p[j..N] / p[j] (each off by about 2^-gap),
+// alternate
 //   A <- p / B as a power series in x (dividing by a polynomial with large roots from below),
 //   B <- p / A by long division from the top (dividing by a polynomial with small roots),
 // both stable directions of deflation; each sweep gains about gap bits, so 60 / gap of them (five
 // at the 12-bit gap, fifteen at the 4-bit minimum) reach rounding. Each factor is then solved on
 // its own, where no huge root spoils the depression.
 template <int N>
-int SolveSplit(const double* p, const Shape& shape, double* roots) {
+int SplitBySweeps(const double* p, const Shape& shape, double* roots) {
   const int j = shape.split, m = N - j;
   const int sweeps = static_cast<int>(std::ceil(60.0 / Max(shape.gap_bits, kMinSplitGapBits)));
   double a[N + 1], b[N + 1];
@@ -510,8 +531,64 @@ int SolveSplit(const double* p, const Shape& shape, double* roots) {
     }
     if (!changed) break;  // A fixed point: further sweeps repeat it.
   }
-  int n = SolveFactor<N>(a, j, p, roots);
-  n += SolveFactor<N>(b, m, p, roots + n);
+  const int n = SolveFactor<N>(a, j, p, roots);
+  return n + SolveFactor<N>(b, m, p, roots + n);
+}
+
+// Newton steps allowed for an isolated root; from the 2^-4 start of the narrowest split gap it
+// converges in four or five.
+constexpr int kMaxIsolatedRootSteps = 8;
+
+// The smallest root of p (degree N) when it lies 2^gap below all others (a split at index 1; it is
+// real, alone in its magnitude), by Newton's iteration from the root of p[0] + p[1] x, which is
+// off by about 2^-gap; q receives p / (x - root) by deflation from the top, the stable direction
+// for the smallest root. False if the iteration does not settle within kMaxIsolatedRootSteps.
+template <int N>
+bool DeflateSmallestRoot(const double* p, double* root, double* q) {
+  double x = -p[0] / p[1];
+  for (int step = 0;; ++step) {
+    if (step == kMaxIsolatedRootSteps) return false;
+    double f, df;
+    Eval<N>(p, x, &f, &df);
+    if (f == 0.0) break;
+    const double delta = f / df;
+    if (!std::isfinite(delta)) return false;
+    x -= delta;
+    if (std::abs(delta) <= kConvergedStep * std::abs(x)) break;  // The error left is its square.
+  }
+  q[N - 1] = p[N];
+  for (int i = N - 1; i > 0; --i) q[i - 1] = p[i] + x * q[i];
+  *root = x;
+  return true;
+}
+
+// The roots of p when a single root stands apart (a split at index 1 or N - 1, about 90% of the
+// splits of the solvers' polynomials): Newton's iteration on it converges quadratically where a
+// sweep of SplitBySweeps gains gap bits, and the other N - 1 roots come from the deflated factor.
+// The largest root of p is the reciprocal of the smallest of its reversal x^N p(1/x). -1 where the
+// iteration fails.
+template <int N>
+int SplitOffRoot(const double* p, int split, double* roots) {
+  const bool largest = split == N - 1;
+  double r[N + 1];
+  for (int i = 0; i <= N; ++i) r[i] = largest ? p[N - i] : p[i];
+  double y, q[N];
+  if (!DeflateSmallestRoot<N>(r, &y, q)) return -1;
+  const double root = largest ? 1.0 / y : y;
+  if (!std::isfinite(root)) return -1;
+  double factor[N];
+  for (int i = 0; i < N; ++i) factor[i] = largest ? q[N - 1 - i] : q[i];
+  const int n = SolveFactor<N>(factor, N - 1, p, roots);
+  roots[n] = root;
+  return n + 1;
+}
+
+// Roots of p whose roots fall apart in magnitude (Shape::split), polished on p.
+template <int N>
+int SolveSplit(const double* p, const Shape& shape, double* roots) {
+  int n = -1;
+  if (shape.split == 1 || shape.split == N - 1) n = SplitOffRoot<N>(p, shape.split, roots);
+  if (n < 0) n = SplitBySweeps<N>(p, shape, roots);
   Polish<N>(p, roots, n);
   Sort(roots, n);
   return n;
@@ -520,20 +597,18 @@ int SolveSplit(const double* p, const Shape& shape, double* roots) {
 }  // namespace
 
 int SolveQuadratic(const double c[3], double roots[2]) {
-  if (!AllFinite<2>(c)) return 0;
   double p[3];
-  if (!Normalize<2>(c, p)) return 0;
+  Shape shape;
+  if (!Prepare<2>(c, p, &shape)) return 0;
   // The stable formula needs no split; only the degree drop applies.
-  const Shape shape = AnalyzeShape<2>(p);
   if (shape.degree < 2) return SolveDropped<2>(p, shape.degree, roots);
   return QuadraticRoots(p, roots);
 }
 
 PLUMB_HOT_PATH int SolveCubic(const double c[4], double roots[3]) {
-  if (!AllFinite<3>(c)) return 0;
   double p[4];
-  if (!Normalize<3>(c, p)) return 0;
-  const Shape shape = AnalyzeShape<3>(p);
+  Shape shape;
+  if (!Prepare<3>(c, p, &shape)) return 0;
   if (shape.degree < 3) return SolveDropped<3>(p, shape.degree, roots);
   if (shape.split > 0) return SolveSplit<3>(p, shape, roots);
   if (shape.root_exponent != 0) return SolveScaledRoots<3>(p, shape.root_exponent, roots);
@@ -557,10 +632,9 @@ PLUMB_HOT_PATH int SolveCubic(const double c[4], double roots[3]) {
 }
 
 PLUMB_HOT_PATH int SolveQuartic(const double c[5], double roots[4]) {
-  if (!AllFinite<4>(c)) return 0;
   double p[5];
-  if (!Normalize<4>(c, p)) return 0;
-  const Shape shape = AnalyzeShape<4>(p);
+  Shape shape;
+  if (!Prepare<4>(c, p, &shape)) return 0;
   if (shape.degree < 4) return SolveDropped<4>(p, shape.degree, roots);
   if (shape.split > 0) return SolveSplit<4>(p, shape, roots);
   if (shape.root_exponent != 0) return SolveScaledRoots<4>(p, shape.root_exponent, roots);

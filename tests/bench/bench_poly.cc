@@ -2,6 +2,7 @@
 //
 // Quadratic, cubic and quartic: Gaussian coefficients, the input a minimal solver produces (a mix
 // of real and complex roots). The *RealRoots variants: all roots real, the most work per call.
+// QuarticOneRootApart: real roots, one far from the others in magnitude (the split path).
 // Sturm6 / Sturm8: degree 6 and 8 with all roots real (uniform in [-4, 4], 0.5 apart).
 // ByCriticalPoints6: the sextic solver of the gravity solvers, on both kinds of input; In6: the
 // same for only the roots inside two intervals.
@@ -28,29 +29,60 @@ std::vector<double> GaussianCoefficients(int degree, unsigned seed) {
   return c;
 }
 
-// Expanded lead * prod (x - r_i) with real roots uniform in [-4, 4], pairwise >= 0.5 apart.
+// Coefficients of lead * prod (x - r_i), ascending.
+std::vector<double> Expanded(double lead, const std::vector<double>& roots) {
+  std::vector<double> c = {lead};
+  for (double r : roots) {
+    std::vector<double> next(c.size() + 1, 0.0);
+    for (size_t i = 0; i < c.size(); ++i) {
+      next[i] -= r * c[i];
+      next[i + 1] += c[i];
+    }
+    c = next;
+  }
+  return c;
+}
+
+// count real roots uniform in [-4, 4], pairwise >= 0.5 apart.
+std::vector<double> SeparatedRoots(int count, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> uniform(-4.0, 4.0);
+  std::vector<double> roots;
+  while (static_cast<int>(roots.size()) < count) {
+    const double r = uniform(rng);
+    bool ok = true;
+    for (double s : roots) ok = ok && std::abs(r - s) >= 0.5;
+    if (ok) roots.push_back(r);
+  }
+  return roots;
+}
+
+// Expanded lead * prod (x - r_i) with SeparatedRoots.
 std::vector<double> RealRootCoefficients(int degree, unsigned seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> uniform(-4.0, 4.0), lead(0.5, 2.0);
+  std::uniform_real_distribution<double> lead(0.5, 2.0);
   std::vector<double> out;
   out.reserve(kNumPolynomials * (degree + 1));
   for (int k = 0; k < kNumPolynomials; ++k) {
-    std::vector<double> roots;
-    while (static_cast<int>(roots.size()) < degree) {
-      const double r = uniform(rng);
-      bool ok = true;
-      for (double s : roots) ok = ok && std::abs(r - s) >= 0.5;
-      if (ok) roots.push_back(r);
-    }
-    std::vector<double> c = {lead(rng)};
-    for (double r : roots) {
-      std::vector<double> next(c.size() + 1, 0.0);
-      for (size_t i = 0; i < c.size(); ++i) {
-        next[i] -= r * c[i];
-        next[i + 1] += c[i];
-      }
-      c = next;
-    }
+    const std::vector<double> roots = SeparatedRoots(degree, rng);
+    const std::vector<double> c = Expanded(lead(rng), roots);
+    out.insert(out.end(), c.begin(), c.end());
+  }
+  return out;
+}
+
+// Quartics with three SeparatedRoots and a fourth 2^6 to 2^20 times above or below them
+// (alternately, either sign): those that SolveQuartic splits, as it does 3-7% of the quartics of
+// H1f(G), H1lambda(G) and H2f12(G).
+std::vector<double> OneRootApartCoefficients(unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> lead(0.5, 2.0), bits(6.0, 20.0);
+  std::vector<double> out;
+  out.reserve(kNumPolynomials * 5);
+  for (int k = 0; k < kNumPolynomials; ++k) {
+    std::vector<double> roots = SeparatedRoots(3, rng);
+    const double magnitude = std::exp2(k % 2 ? bits(rng) : -bits(rng));
+    roots.push_back(k % 4 < 2 ? magnitude : -magnitude);
+    const std::vector<double> c = Expanded(lead(rng), roots);
     out.insert(out.end(), c.begin(), c.end());
   }
   return out;
@@ -95,6 +127,11 @@ void BM_SolveQuarticRealRoots(benchmark::State& state) {
   Run<4>(state, c, [](const double* p, double* r) { return SolveQuartic(p, r); });
 }
 
+void BM_SolveQuarticOneRootApart(benchmark::State& state) {
+  static const std::vector<double> c = OneRootApartCoefficients(9);
+  Run<4>(state, c, [](const double* p, double* r) { return SolveQuartic(p, r); });
+}
+
 void BM_SolveSturm4(benchmark::State& state) {
   static const std::vector<double> c = GaussianCoefficients(4, 3);
   Run<4>(state, c, [](const double* p, double* r) { return SolveSturm(p, 4, r); });
@@ -135,6 +172,7 @@ BENCHMARK(BM_SolveCubic);
 BENCHMARK(BM_SolveCubicRealRoots);
 BENCHMARK(BM_SolveQuartic);
 BENCHMARK(BM_SolveQuarticRealRoots);
+BENCHMARK(BM_SolveQuarticOneRootApart);
 BENCHMARK(BM_SolveSturm4);
 BENCHMARK(BM_SolveSturm6);
 BENCHMARK(BM_SolveSturm8);
@@ -153,6 +191,7 @@ int main(int argc, char** argv) {
        {"BM_SolveCubicRealRoots", 0, "3 real roots"},
        {"BM_SolveQuartic", 150, "Gaussian coefficients"},
        {"BM_SolveQuarticRealRoots", 150, "4 real roots"},
+       {"BM_SolveQuarticOneRootApart", 0, "4 real roots, one 2^6-2^20 apart (split)"},
        {"BM_SolveSturm4", 0, "Gaussian coefficients, degree 4"},
        {"BM_SolveSturm6", 1000, "6 real roots"},
        {"BM_SolveSturm8", 0, "8 real roots"},

@@ -230,6 +230,46 @@ TEST_P(ClosedFormTest, RootsOfEveryMagnitude) {
   }
 }
 
+TEST_P(ClosedFormTest, OneRootApartInMagnitude) {
+  // One root 2^g above or below the others (the Newton polygon's split at index 1 or N - 1, most
+  // splits in the solvers' polynomials), beside separated roots, a close pair or a complex pair,
+  // from the narrowest split gap to 2^32 (a root about 2^46 above the others makes the leading
+  // coefficient negligible, and the degree drops).
+  const int degree = GetParam();
+  std::mt19937_64 rng(600 + degree);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (double g : {4.5, 6.0, 9.0, 13.0, 20.0, 32.0}) {
+    for (bool apart_above : {false, true}) {
+      for (int kind = 0; kind < 3; ++kind) {  // The rest: separated, a close pair, a complex pair.
+        if (kind > 0 && degree < 3) continue;
+        for (int trial = 0; trial < 200; ++trial) {
+          const double scale = std::exp2(8.0 * unit(rng) - 4.0);
+          std::vector<double> roots;
+          std::vector<Complex> pairs;
+          if (kind == 0) {
+            roots = SeparatedRoots(degree - 1, 1.0, 0.1, rng);
+          } else if (kind == 1) {
+            const double r = 0.5 + 0.5 * unit(rng);
+            roots = {r, r * (1.0 + 1e-3 * (0.5 + unit(rng)))};
+          } else {
+            pairs = {Complex(unit(rng) - 0.5, 0.1 + 0.5 * unit(rng))};
+          }
+          if (degree == 4 && kind > 0) roots.push_back(unit(rng) - 0.5);
+          const double apart = std::exp2(apart_above ? g : -g) * (unit(rng) < 0.5 ? -1.0 : 1.0);
+          roots.push_back(apart);
+          for (double& r : roots) r *= scale;
+          for (Complex& z : pairs) z *= scale;
+          double found[4];
+          const int n = Solve(Expand(roots, pairs, RandomLead(rng)), found);
+          ASSERT_TRUE(RootsMatch(found, n, roots, kind == 1 ? 1e-9 : 1e-12))
+              << "gap 2^" << g << (apart_above ? " above" : " below") << ", kind " << kind
+              << ", trial " << trial;
+        }
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Degrees, ClosedFormTest, ::testing::Values(2, 3, 4),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return "Degree" + std::to_string(info.param);
