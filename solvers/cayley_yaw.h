@@ -115,9 +115,19 @@ inline bool IsRotation(const Mat3& R) {
   return std::abs(R.row(1).squaredNorm() - 1) < kTolerance &&
          std::abs(R.determinant() - 1) < kTolerance;
 }
-// Within 1e-12 of the identity: the paper's Sec. 3.5 special case.
+// Within 1e-12 of the identity: the paper's Sec. 3.5 special case. The diagonal first: any other
+// alignment fails there, and the test stops.
 inline bool IsIdentity(const Mat3& R) {
-  return (R - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
+  constexpr double kTolerance = 1e-12;
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(R(i, i) - 1) < kTolerance)) return false;
+  }
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      if (i != j && !(std::abs(R(i, j)) < kTolerance)) return false;
+    }
+  }
+  return true;
 }
 
 inline bool AllFinite(const Vec2* points, int count) {
