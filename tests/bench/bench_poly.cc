@@ -15,6 +15,7 @@
 #include "solvers/poly/closed_form.h"
 #include "solvers/poly/sturm.h"
 #include "tests/bench/bench_table.h"
+#include "tests/support/polynomial_roots.h"
 
 namespace plumb::poly {
 namespace {
@@ -29,48 +30,21 @@ std::vector<double> GaussianCoefficients(int degree, unsigned seed) {
   return c;
 }
 
-// Coefficients of lead * prod (x - r_i), ascending.
-std::vector<double> Expanded(double lead, const std::vector<double>& roots) {
-  std::vector<double> c = {lead};
-  for (double r : roots) {
-    std::vector<double> next(c.size() + 1, 0.0);
-    for (size_t i = 0; i < c.size(); ++i) {
-      next[i] -= r * c[i];
-      next[i + 1] += c[i];
-    }
-    c = next;
-  }
-  return c;
-}
-
-// count real roots uniform in [-4, 4], pairwise >= 0.5 apart.
-std::vector<double> SeparatedRoots(int count, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> uniform(-4.0, 4.0);
-  std::vector<double> roots;
-  while (static_cast<int>(roots.size()) < count) {
-    const double r = uniform(rng);
-    bool ok = true;
-    for (double s : roots) ok = ok && std::abs(r - s) >= 0.5;
-    if (ok) roots.push_back(r);
-  }
-  return roots;
-}
-
-// Expanded lead * prod (x - r_i) with SeparatedRoots.
+// Expanded lead * prod (x - r_i) with real roots uniform in [-4, 4], pairwise >= 0.5 apart.
 std::vector<double> RealRootCoefficients(int degree, unsigned seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> lead(0.5, 2.0);
   std::vector<double> out;
   out.reserve(kNumPolynomials * (degree + 1));
   for (int k = 0; k < kNumPolynomials; ++k) {
-    const std::vector<double> roots = SeparatedRoots(degree, rng);
-    const std::vector<double> c = Expanded(lead(rng), roots);
+    const std::vector<double> roots = testing::SeparatedRoots(degree, 4.0, 0.5, rng);
+    const std::vector<double> c = testing::Expand(roots, {}, lead(rng));
     out.insert(out.end(), c.begin(), c.end());
   }
   return out;
 }
 
-// Quartics with three SeparatedRoots and a fourth 2^6 to 2^20 times above or below them
+// Quartics with three such roots and a fourth 2^6 to 2^20 times above or below them
 // (alternately, either sign): those that SolveQuartic splits, as it does 3-7% of the quartics of
 // H1f(G), H1lambda(G) and H2f12(G).
 std::vector<double> OneRootApartCoefficients(unsigned seed) {
@@ -79,10 +53,10 @@ std::vector<double> OneRootApartCoefficients(unsigned seed) {
   std::vector<double> out;
   out.reserve(kNumPolynomials * 5);
   for (int k = 0; k < kNumPolynomials; ++k) {
-    std::vector<double> roots = SeparatedRoots(3, rng);
+    std::vector<double> roots = testing::SeparatedRoots(3, 4.0, 0.5, rng);
     const double magnitude = std::exp2(k % 2 ? bits(rng) : -bits(rng));
     roots.push_back(k % 4 < 2 ? magnitude : -magnitude);
-    const std::vector<double> c = Expanded(lead(rng), roots);
+    const std::vector<double> c = testing::Expand(roots, {}, lead(rng));
     out.insert(out.end(), c.begin(), c.end());
   }
   return out;
