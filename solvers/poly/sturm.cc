@@ -62,6 +62,9 @@ constexpr double kQuiet = 0x1p12;  // See BuildChain.
 // values v_i = p_i / p_length with v_length = 1 and v_{length-1} = q_length, from which the
 // recurrence recovers every v_i in O(n): the sign changes count the distinct real roots, and
 // v_0 = p / gcd(p, p') is the square-free part of p even when p has repeated roots.
+// A chain may also end early, at an element p_length without zeros in [-1, 1] (truncated): the
+// sign changes still count the roots there, which are then simple, and v_i = p_i from the two
+// elements p_length (upper) and p_{length-1} (lower) kept whole, with last = 1 (see BuildChain).
 // (Left uninitialised on purpose: BuildChain writes every entry that is read, and zeroing the
 // arrays would cost as much as a count.)
 struct SturmChain {
@@ -74,6 +77,9 @@ struct SturmChain {
   double derivative_scale;  // and p' = last * derivative_scale * v_1.
   bool linear;  // Every quotient below the last is linear (the generic chain), then also:
   double q0[kMaxN + 1], q1[kMaxN + 1];  // quotient[i][0], quotient[i][1], contiguous.
+  bool truncated;
+  int upper_degree, lower_degree;
+  double upper[kMaxN + 1], lower[kMaxN + 1];
 };
 
 // floor(log2 |v|) for normal v (ilogb without the library call); subnormals read as -1023.
@@ -205,6 +211,8 @@ bool BuildChain(const double* p, SturmChain* chain) {
     b[c] = storage[c][1];
     for (int i = 0; i < kSize; ++i) a[c][i] = b[c][i] = 0.0;
   }
+  chain->truncated = false;
+  chain->upper_degree = chain->lower_degree = 0;
   int da = N, db = N - 1;
   const double u = kPerturbationUlps * kEps;
   for (int i = 0; i <= N; ++i) {
@@ -329,6 +337,32 @@ bool BuildChain(const double* p, SturmChain* chain) {
     }
     da = db;
     db = dr;
+    // An element at least twice as far from zero as it can move on [-1, 1] has no zeros there:
+    // the chain ends with it. Dividing by it would gain nothing, and where its root lies far
+    // beyond the bound (a tiny leading coefficient) the quotient would be huge, and the
+    // recurrence would cancel to noise in its terms of that size.
+    if (db > 0) {
+      double moves = 0.0;
+      for (int i = 1; i <= db; ++i) moves += std::abs(b[0][i]);
+      if (std::abs(b[0][0]) > 2.0 * moves) {
+        chain->length = k + 1;
+        chain->square_free = true;
+        chain->last = 1.0;
+        chain->linear = linear;
+        chain->truncated = true;
+        chain->upper_degree = db;
+        chain->lower_degree = da;
+        for (int i = 0; i <= kMaxN; ++i) {
+          chain->upper[i] = i <= db ? b[0][i] : 0.0;
+          chain->lower[i] = i <= da ? a[0][i] : 0.0;
+        }
+        for (int i = 1; i <= k; ++i) {
+          chain->q0[i] = chain->quotient[i][0];
+          chain->q1[i] = chain->quotient[i][1];
+        }
+        return true;
+      }
+    }
   }
 }
 
@@ -339,12 +373,17 @@ int SignChanges(const SturmChain& chain, double x, double* v0, double* v1 = null
   const int k = chain.length;
   double next = 1.0;  // v_k
   const double* top = chain.quotient[k];
-  double v = chain.quotient_degree[k] == 1 ? top[0] + top[1] * x
-                                           : Horner(top, chain.quotient_degree[k], x);
+  int top_degree = chain.quotient_degree[k];
+  if (chain.truncated) {
+    next = Horner(chain.upper, chain.upper_degree, x);
+    top = chain.lower;
+    top_degree = chain.lower_degree;
+  }
+  double v = top_degree == 1 ? top[0] + top[1] * x : Horner(top, top_degree, x);
   // An intermediate element that vanishes has neighbours of opposite signs (v_{i-1} = -v_{i+1}),
   // so whichever sign it is given the triple holds one change: only v_0 needs the zero rule.
   bool negative = v < 0.0;
-  int changes = negative;
+  int changes = negative != (next < 0.0);
   if (chain.linear) {  // The generic chain: no degree tests in the loop.
     for (int i = k - 1; i >= 2; --i) {
       const double w = (chain.q0[i] + chain.q1[i] * x) * v - chain.sigma[i] * next;
@@ -380,7 +419,12 @@ void SquareFreePart(const SturmChain& chain, double x, double* f, double* df) {
   const int k = chain.length;
   double next = 1.0, next_d = 0.0;
   double v, d;
-  HornerWithDerivative(chain.quotient[k], chain.quotient_degree[k], x, &v, &d);
+  if (chain.truncated) {
+    HornerWithDerivative(chain.upper, chain.upper_degree, x, &next, &next_d);
+    HornerWithDerivative(chain.lower, chain.lower_degree, x, &v, &d);
+  } else {
+    HornerWithDerivative(chain.quotient[k], chain.quotient_degree[k], x, &v, &d);
+  }
   for (int i = k - 1; i >= 1; --i) {
     double qi, dqi;
     HornerWithDerivative(chain.quotient[i], chain.quotient_degree[i], x, &qi, &dqi);

@@ -242,6 +242,33 @@ TEST(SturmTest, RootsOfVeryDifferentMagnitudes) {
   for (int i = 0; i < n; ++i) EXPECT_NEAR(found[i], roots[i], 1e-12 * std::abs(roots[i]));
 }
 
+TEST(SturmTest, NearlyBinomialPolynomials) {
+  // x^n - r^n with its complex roots turned off the n-th roots of r^n by up to 1e-9..1e-3 radians:
+  // the middle coefficients are that small against the outer ones, and the chain meets remainders
+  // whose roots lie far beyond the root bound. The real roots (r, and -r for even n) stay exact.
+  std::mt19937_64 rng(7100);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  constexpr double kPi = 3.14159265358979323846;
+  for (int n = 2; n <= kMaxSturmDegree; ++n) {
+    for (double turn : {1e-9, 1e-6, 1e-3}) {
+      for (int trial = 0; trial < 300; ++trial) {
+        const double r = std::exp2(8.0 * unit(rng) - 4.0) * (unit(rng) < 0.5 ? -1.0 : 1.0);
+        std::vector<double> real = {r};
+        if (n % 2 == 0) real.push_back(-r);
+        std::vector<std::complex<double>> pairs;
+        for (int k = 1; 2 * k < n; ++k) {
+          const double angle = 2.0 * kPi * k / n + turn * (2.0 * unit(rng) - 1.0);
+          pairs.push_back(std::polar(std::abs(r), angle) * (r < 0 ? -1.0 : 1.0));
+        }
+        double found[kMaxSturmDegree];
+        const int count = Solve(Expand(real, pairs, RandomLead(rng)), found);
+        ASSERT_TRUE(RootsMatch(found, count, real, 1e-12))
+            << "degree " << n << ", turn " << turn << ", r " << r << ", trial " << trial;
+      }
+    }
+  }
+}
+
 TEST(SturmTest, NeverAllocates) {
   std::mt19937_64 rng(7000);
   std::normal_distribution<double> normal;
