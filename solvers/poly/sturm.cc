@@ -54,6 +54,9 @@ constexpr int kPolishSteps = 4;
 constexpr double kPerturbationUlps = 1024.0;
 constexpr double kNoiseFraction = 0.25;
 constexpr double kQuiet = 0x1p12;  // See BuildChain.
+// A chain element (max-norm 1) whose leading coefficient is below this carries a root far beyond
+// the bound, which BuildChain divides out.
+constexpr double kFarRootLead = 0x1p-12;
 
 // The Sturm sequence p_0 = p, p_1 = p', p_{i+1} = -rem(p_{i-1}, p_i) / sigma_i (sigma_i > 0
 // normalises each element) stored as its quotients:
@@ -65,6 +68,7 @@ constexpr double kQuiet = 0x1p12;  // See BuildChain.
 // A chain may also end early, at an element p_length without zeros in [-1, 1] (truncated): the
 // sign changes still count the roots there, which are then simple, and v_i = p_i from the two
 // elements p_length (upper) and p_{length-1} (lower) kept whole, with last = 1 (see BuildChain).
+// An element with a root far beyond the bound is kept with that root divided out (deflated).
 // (Left uninitialised on purpose: BuildChain writes every entry that is read, and zeroing the
 // arrays would cost as much as a count.)
 struct SturmChain {
@@ -80,6 +84,10 @@ struct SturmChain {
   bool truncated;
   int upper_degree, lower_degree;
   double upper[kMaxN + 1], lower[kMaxN + 1];
+  // p_{i+1} = (1 - deflation[i] x) p~_{i+1}: the element kept is p~ (see BuildChain), and the
+  // recurrence reads p_{i-1} = q_i p_i - sigma_i (1 - deflation[i] x) p~_{i+1}.
+  bool deflated;
+  double deflation[kMaxN + 1];
 };
 
 // floor(log2 |v|) for normal v (ilogb without the library call); subnormals read as -1023.
@@ -120,7 +128,9 @@ int EffectiveDegree(const double* c, int n) {
     double up = 1e9, down = -1e9;
     for (int l = j + 1; l <= n; ++l) up = Min(up, (log_mag[j] - log_mag[l]) * kInverse[l - j]);
     for (int k = 0; k < j; ++k) down = Max(down, (log_mag[k] - log_mag[j]) * kInverse[j - k]);
-    if (up - down >= kGapBits) return j;
+    // Degree zero only for exact zeros, as in the closed forms: with no roots below, j = 0 has an
+    // infinite gap, and x^3 - r^3 with |r| > 5e4 would lose its root to the first condition alone.
+    if (up - down >= kGapBits && (j > 0 || top == 0.0)) return j;
   }
   return n;
 }
@@ -177,6 +187,34 @@ inline void HornerWithDerivative(const double* p, int n, double x, double* f, do
   *df = d;
 }
 
+// The root X of b (degree n >= 2, max-norm 1, tiny leading coefficient) far beyond the bound, as
+// the reciprocal of the smallest root y of the reversal y^n b(1 / y), by Newton's iteration from
+// -b[n] / b[n-1]; false unless it settles within 8 steps with |X| > 4 (then 1 - x / X > 0 on
+// [-1, 1]).
+bool FarRoot(const double* b, int n, double* X) {
+  if (b[n - 1] == 0.0) return false;
+  double y = -b[n] / b[n - 1];
+  bool settled = false;
+  for (int step = 0; step < 8 && !settled; ++step) {
+    double f = b[0], df = 0.0;  // The reversal at y: coefficients b[n], ..., b[0].
+    for (int i = 1; i <= n; ++i) {
+      df = df * y + f;
+      f = f * y + b[i];
+    }
+    if (f == 0.0) {
+      settled = true;
+      break;
+    }
+    const double delta = f / df;
+    if (!std::isfinite(delta)) return false;
+    y -= delta;
+    settled = std::abs(delta) <= 0x1p-40 * std::abs(y);
+  }
+  if (!settled || !(std::abs(y) < 0.25) || y == 0.0) return false;
+  *X = 1.0 / y;
+  return true;
+}
+
 // Builds the chain of p (degree n >= 2, p[n] != 0, max |p_i| in [1, 2), roots in (-1, 1)).
 //
 // When is a remainder zero? Only local rounding matters for the sign counts (the computed chain
@@ -213,6 +251,7 @@ bool BuildChain(const double* p, SturmChain* chain) {
   }
   chain->truncated = false;
   chain->upper_degree = chain->lower_degree = 0;
+  chain->deflated = false;
   int da = N, db = N - 1;
   const double u = kPerturbationUlps * kEps;
   for (int i = 0; i <= N; ++i) {
@@ -337,6 +376,37 @@ bool BuildChain(const double* p, SturmChain* chain) {
     }
     da = db;
     db = dr;
+    // A tiny leading coefficient is a root X far beyond the bound. Dividing by b would give a huge
+    // quotient, and the chain below it would be ill-conditioned: the next element would share
+    // b's root inside the bound to about 1 / X^2. As b = (1 - x / X) b~ with 1 - x / X > 0 on
+    // [-1, 1], b~ has b's signs there, and the chain goes on from b~ (a generalised Sturm
+    // sequence, whose count is the same); the recurrence multiplies the factor back in.
+    chain->deflation[k] = 0.0;
+    double X;
+    if (db >= 2 && std::abs(b[0][db]) < kFarRootLead && FarRoot(b[0], db, &X)) {
+      if constexpr (kChains == 1) return false;  // Rare: the full test follows the deflation.
+      // b~_i = b_i + b~_{i-1} / X from the bottom (the stable direction for the largest root).
+      const double inverse = 1.0 / X;
+      double max_abs = 0.0;
+      for (int c = 0; c < kChains; ++c) {
+        double previous = 0.0;
+        for (int i = 0; i < db; ++i) {
+          b[c][i] += previous * inverse;
+          previous = b[c][i];
+        }
+        b[c][db] = 0.0;
+        if (c == 0) {
+          for (int i = 0; i < db; ++i) max_abs = Max(max_abs, std::abs(b[0][i]));
+        }
+      }
+      --db;
+      for (int c = 0; c < kChains; ++c) {
+        for (int i = 0; i <= db; ++i) b[c][i] /= max_abs;
+      }
+      chain->sigma[k] *= max_abs;
+      chain->deflation[k] = inverse;
+      chain->deflated = true;
+    }
     // An element at least twice as far from zero as it can move on [-1, 1] has no zeros there:
     // the chain ends with it. Dividing by it would gain nothing, and where its root lies far
     // beyond the bound (a tiny leading coefficient) the quotient would be huge, and the
@@ -384,7 +454,11 @@ int SignChanges(const SturmChain& chain, double x, double* v0, double* v1 = null
   // so whichever sign it is given the triple holds one change: only v_0 needs the zero rule.
   bool negative = v < 0.0;
   int changes = negative != (next < 0.0);
-  if (chain.linear) {  // The generic chain: no degree tests in the loop.
+  // sigma_i, times the deflated factor (1 - deflation[i] x) where there is one.
+  const auto sigma = [&](int i) {
+    return chain.deflated ? chain.sigma[i] * (1.0 - chain.deflation[i] * x) : chain.sigma[i];
+  };
+  if (chain.linear && !chain.deflated) {  // The generic chain: no degree tests in the loop.
     for (int i = k - 1; i >= 2; --i) {
       const double w = (chain.q0[i] + chain.q1[i] * x) * v - chain.sigma[i] * next;
       next = v;
@@ -394,8 +468,7 @@ int SignChanges(const SturmChain& chain, double x, double* v0, double* v1 = null
     }
   } else {
     for (int i = k - 1; i >= 2; --i) {
-      const double w =
-          Horner(chain.quotient[i], chain.quotient_degree[i], x) * v - chain.sigma[i] * next;
+      const double w = Horner(chain.quotient[i], chain.quotient_degree[i], x) * v - sigma(i) * next;
       next = v;
       v = w;
       changes += (w < 0.0) != negative;
@@ -406,7 +479,7 @@ int SignChanges(const SturmChain& chain, double x, double* v0, double* v1 = null
   if (k >= 2) {  // v_0, skipped when zero: the count is then the one just right of x.
     const double q1x = chain.linear ? chain.q0[1] + chain.q1[1] * x
                                     : Horner(chain.quotient[1], chain.quotient_degree[1], x);
-    const double w = q1x * v - chain.sigma[1] * next;
+    const double w = q1x * v - sigma(1) * next;
     v = w;
     changes += w != 0.0 && (w < 0.0) != negative;
   }
@@ -428,8 +501,10 @@ void SquareFreePart(const SturmChain& chain, double x, double* f, double* df) {
   for (int i = k - 1; i >= 1; --i) {
     double qi, dqi;
     HornerWithDerivative(chain.quotient[i], chain.quotient_degree[i], x, &qi, &dqi);
-    const double w = qi * v - chain.sigma[i] * next;
-    const double dw = dqi * v + qi * d - chain.sigma[i] * next_d;
+    const double deflation = chain.deflated ? chain.deflation[i] : 0.0;
+    const double factor = 1.0 - deflation * x;  // And its derivative -deflation.
+    const double w = qi * v - chain.sigma[i] * factor * next;
+    const double dw = dqi * v + qi * d - chain.sigma[i] * (factor * next_d - deflation * next);
     next = v;
     next_d = d;
     v = w;

@@ -104,4 +104,19 @@ std::complex<double> RandomComplex(double range, double min_imag, std::mt19937_6
   return ::testing::AssertionSuccess();
 }
 
+::testing::AssertionResult FindsPurePowerRoots(RootFinder solve, int degree) {
+  for (double r : {1e5, -3e12, 1e30}) {
+    std::vector<double> c(degree + 1, 0.0);
+    c[0] = -std::pow(r, degree);
+    c[degree] = 1.0;
+    const std::vector<double> real =
+        degree % 2 == 0 ? std::vector<double>{-std::abs(r), std::abs(r)} : std::vector<double>{r};
+    std::vector<double> found(degree + 1);
+    const int n = solve(c.data(), degree, found.data());
+    if (::testing::AssertionResult m = RootsMatch(found.data(), n, real, 1e-12); !m)
+      return m << " (x^" << degree << " - r^" << degree << ", r " << r << ")";
+  }
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace plumb::testing

@@ -43,5 +43,8 @@ using RootFinder = int (*)(const double* coefficients, int degree, double* roots
 // ... or real roots beside one or more complex pairs (degree >= 2), which must not show.
 ::testing::AssertionResult FindsRealRootsBesideComplexPairs(RootFinder solve, int degree,
                                                             int trials, std::uint64_t seed);
+// x^degree - r^degree for |r| from 1e5 to 1e30 (degree >= 2): a leading coefficient negligible
+// against the constant, which carries every root all the same, so the degree must not drop.
+::testing::AssertionResult FindsPurePowerRoots(RootFinder solve, int degree);
 
 }  // namespace plumb::testing

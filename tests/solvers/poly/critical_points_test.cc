@@ -17,6 +17,7 @@ namespace plumb::poly {
 namespace {
 
 using plumb::testing::Expand;
+using plumb::testing::FindsPurePowerRoots;
 using plumb::testing::FindsRealRootsBesideComplexPairs;
 using plumb::testing::FindsSeparatedRealRoots;
 using plumb::testing::RandomComplex;
@@ -57,6 +58,10 @@ TEST_P(CriticalPointsTest, RandomSeparatedRealRoots) {
 TEST_P(CriticalPointsTest, RealRootsMixedWithComplexPairs) {
   EXPECT_TRUE(
       FindsRealRootsBesideComplexPairs(&SolveByCriticalPoints, GetParam(), 2000, 200 + GetParam()));
+}
+
+TEST_P(CriticalPointsTest, PurePowersKeepTheirHugeRoots) {
+  EXPECT_TRUE(FindsPurePowerRoots(&SolveByCriticalPoints, GetParam()));
 }
 
 TEST_P(CriticalPointsTest, CloseAndDoubleRoots) {

@@ -22,6 +22,7 @@ namespace plumb::poly {
 namespace {
 
 using plumb::testing::Expand;
+using plumb::testing::FindsPurePowerRoots;
 using plumb::testing::FindsRealRootsBesideComplexPairs;
 using plumb::testing::FindsSeparatedRealRoots;
 using plumb::testing::RandomLead;
@@ -76,6 +77,11 @@ TEST_P(SturmDegreeTest, RandomSeparatedRealRoots) {
   EXPECT_TRUE(FindsSeparatedRealRoots(&SolveSturm, GetParam(), 2000, 1000 + GetParam()));
 }
 
+TEST_P(SturmDegreeTest, PurePowersKeepTheirHugeRoots) {
+  if (GetParam() < 2) GTEST_SKIP() << "a linear polynomial has its own rule";
+  EXPECT_TRUE(FindsPurePowerRoots(&SolveSturm, GetParam()));
+}
+
 TEST_P(SturmDegreeTest, RealRootsMixedWithComplexPairs) {
   if (GetParam() < 2) GTEST_SKIP() << "no room for a pair";
   EXPECT_TRUE(FindsRealRootsBesideComplexPairs(&SolveSturm, GetParam(), 2000, 2000 + GetParam()));
@@ -107,7 +113,11 @@ TEST_P(SturmDegreeTest, LeadingCoefficientZeroDropsTheDegree) {
     c.push_back(lead);
     double found[kMaxSturmDegree];
     const int n = Solve(c, found);
-    EXPECT_TRUE(RootsMatch(found, n, roots, 1e-12)) << "lead " << lead;
+    // Degree zero only for an exact zero, as in the closed forms: 2 + lead x has no other root for
+    // its one to be negligible against (x^3 - r^3 with huge r must keep its root alike).
+    const std::vector<double> expected =
+        degree == 1 && lead != 0.0 ? std::vector<double>{-2.0 / lead} : roots;
+    EXPECT_TRUE(RootsMatch(found, n, expected, 1e-12)) << "lead " << lead;
   }
 }
 
@@ -266,6 +276,32 @@ TEST(SturmTest, NearlyBinomialPolynomials) {
             << "degree " << n << ", turn " << turn << ", r " << r << ", trial " << trial;
       }
     }
+  }
+}
+
+TEST(SturmTest, NearlyTrinomialQuartics) {
+  // x^4 + c1 x + c0 with both real roots inside the bound and tiny x^3, x^2 terms (the complex
+  // pair moved off the exact trinomial by 1e-9..1e-4 relative): the second element of the chain
+  // has a root far beyond the bound, the next quotient is huge, and the recurrence would compute
+  // p_1 from it by cancellation.
+  std::mt19937_64 rng(7200);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int tested = 0;
+  for (double move : {1e-9, 1e-6, 1e-4}) {
+    while (tested < 300) {
+      const double r1 = 4.0 * unit(rng) - 2.0, r2 = 4.0 * unit(rng) - 2.0;
+      // Roots r1, r2, u +- i v with 2 u + r1 + r2 = 0 and no x^2 term: v^2 as below.
+      const double sum = r1 + r2, v2 = 0.75 * sum * sum - r1 * r2;
+      if (std::abs(r1 - r2) < 0.1 || !(v2 > 0.01)) continue;
+      const double u = -0.5 * sum * (1.0 + move * (2.0 * unit(rng) - 1.0));
+      const double v = std::sqrt(v2) * (1.0 + move * (2.0 * unit(rng) - 1.0));
+      double found[kMaxSturmDegree];
+      const int n = Solve(Expand({r1, r2}, {{u, v}}, RandomLead(rng)), found);
+      ASSERT_TRUE(RootsMatch(found, n, {r1, r2}, 1e-12))
+          << "roots " << r1 << ", " << r2 << ", move " << move;
+      ++tested;
+    }
+    tested = 0;
   }
 }
 
