@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "solvers/poly/hot_path.h"
+#include "solvers/poly/isolated_root.h"
 
 namespace plumb::poly {
 namespace {
@@ -535,45 +536,18 @@ int SplitBySweeps(const double* p, const Shape& shape, double* roots) {
   return n + SolveFactor<N>(b, m, p, roots + n);
 }
 
-// Newton steps allowed for an isolated root; from the 2^-4 start of the narrowest split gap it
-// converges in four or five.
-constexpr int kMaxIsolatedRootSteps = 8;
-
-// The smallest root of p (degree N) when it lies 2^gap below all others (a split at index 1; it is
-// real, alone in its magnitude), by Newton's iteration from the root of p[0] + p[1] x, which is
-// off by about 2^-gap; q receives p / (x - root) by deflation from the top, the stable direction
-// for the smallest root. False if the iteration does not settle within kMaxIsolatedRootSteps.
-template <int N>
-bool DeflateSmallestRoot(const double* p, double* root, double* q) {
-  double x = -p[0] / p[1];
-  for (int step = 0;; ++step) {
-    if (step == kMaxIsolatedRootSteps) return false;
-    double f, df;
-    Eval<N>(p, x, &f, &df);
-    if (f == 0.0) break;
-    const double delta = f / df;
-    if (!std::isfinite(delta)) return false;
-    x -= delta;
-    if (std::abs(delta) <= kConvergedStep * std::abs(x)) break;  // The error left is its square.
-  }
-  q[N - 1] = p[N];
-  for (int i = N - 1; i > 0; --i) q[i - 1] = p[i] + x * q[i];
-  *root = x;
-  return true;
-}
-
 // The roots of p when a single root stands apart (a split at index 1 or N - 1, about 90% of the
-// splits of the solvers' polynomials): Newton's iteration on it converges quadratically where a
-// sweep of SplitBySweeps gains gap bits, and the other N - 1 roots come from the deflated factor.
-// The largest root of p is the reciprocal of the smallest of its reversal x^N p(1/x). -1 where the
-// iteration fails.
+// splits of the solvers' polynomials; the root is real, alone in its magnitude): Newton's iteration
+// on it (SmallestRootApart, from a start off by about 2^-gap) converges quadratically where a sweep
+// of SplitBySweeps gains gap bits, and the other N - 1 roots come from the deflated factor. -1
+// where the iteration fails.
 template <int N>
 int SplitOffRoot(const double* p, int split, double* roots) {
   const bool largest = split == N - 1;
   double r[N + 1];
   for (int i = 0; i <= N; ++i) r[i] = largest ? p[N - i] : p[i];
   double y, q[N];
-  if (!DeflateSmallestRoot<N>(r, &y, q)) return -1;
+  if (!SmallestRootApart(r, N, &y, q)) return -1;
   const double root = largest ? 1.0 / y : y;
   if (!std::isfinite(root)) return -1;
   double factor[N];

@@ -8,6 +8,7 @@
 
 #include "solvers/poly/closed_form.h"
 #include "solvers/poly/hot_path.h"
+#include "solvers/poly/isolated_root.h"
 
 namespace plumb::poly {
 namespace {
@@ -187,34 +188,6 @@ inline void HornerWithDerivative(const double* p, int n, double x, double* f, do
   *df = d;
 }
 
-// The root X of b (degree n >= 2, max-norm 1, tiny leading coefficient) far beyond the bound, as
-// the reciprocal of the smallest root y of the reversal y^n b(1 / y), by Newton's iteration from
-// -b[n] / b[n-1]; false unless it settles within 8 steps with |X| > 4 (then 1 - x / X > 0 on
-// [-1, 1]).
-bool FarRoot(const double* b, int n, double* X) {
-  if (b[n - 1] == 0.0) return false;
-  double y = -b[n] / b[n - 1];
-  bool settled = false;
-  for (int step = 0; step < 8 && !settled; ++step) {
-    double f = b[0], df = 0.0;  // The reversal at y: coefficients b[n], ..., b[0].
-    for (int i = 1; i <= n; ++i) {
-      df = df * y + f;
-      f = f * y + b[i];
-    }
-    if (f == 0.0) {
-      settled = true;
-      break;
-    }
-    const double delta = f / df;
-    if (!std::isfinite(delta)) return false;
-    y -= delta;
-    settled = std::abs(delta) <= 0x1p-40 * std::abs(y);
-  }
-  if (!settled || !(std::abs(y) < 0.25) || y == 0.0) return false;
-  *X = 1.0 / y;
-  return true;
-}
-
 // Builds the chain of p (degree n >= 2, p[n] != 0, max |p_i| in [1, 2), roots in (-1, 1)).
 //
 // When is a remainder zero? Only local rounding matters for the sign counts (the computed chain
@@ -382,11 +355,18 @@ bool BuildChain(const double* p, SturmChain* chain) {
     // [-1, 1], b~ has b's signs there, and the chain goes on from b~ (a generalised Sturm
     // sequence, whose count is the same); the recurrence multiplies the factor back in.
     chain->deflation[k] = 0.0;
-    double X;
-    if (db >= 2 && std::abs(b[0][db]) < kFarRootLead && FarRoot(b[0], db, &X)) {
+    // 1 / X, the smallest root of b's reversal, with |X| > 4 (so 1 - x / X > 0 on [-1, 1]).
+    const auto far_root_inverse = [&](double* inverse) {
+      double reversed[N + 1];
+      for (int i = 0; i <= db; ++i) reversed[i] = b[0][db - i];
+      return SmallestRootApart(reversed, db, inverse, nullptr) && std::abs(*inverse) < 0.25 &&
+             *inverse != 0.0;
+    };
+    double inverse;
+    if (db >= 2 && std::abs(b[0][db]) < kFarRootLead && far_root_inverse(&inverse)) {
       if constexpr (kChains == 1) return false;  // Rare: the full test follows the deflation.
-      // b~_i = b_i + b~_{i-1} / X from the bottom (the stable direction for the largest root).
-      const double inverse = 1.0 / X;
+      // b~_i = b_i + b~_{i-1} / X from the bottom (the reversal deflated from its top, the stable
+      // direction for the largest root), for every chain alike.
       double max_abs = 0.0;
       for (int c = 0; c < kChains; ++c) {
         double previous = 0.0;
