@@ -247,6 +247,18 @@ bool BuildChain(const double* p, SturmChain* chain) {
   }
 
   bool linear = true;
+  // The chain ends with `length` elements, quotients 1..length-1 read by the recurrence.
+  const auto end_chain = [&](int length, bool square_free, double last) {
+    chain->length = length;
+    chain->square_free = square_free;
+    chain->last = last;
+    chain->linear = linear;
+    for (int i = 1; i < length; ++i) {
+      chain->q0[i] = chain->quotient[i][0];
+      chain->q1[i] = chain->quotient[i][1];
+    }
+    return true;
+  };
   for (int k = 1;; ++k) {
     double* q = chain->quotient[k];
     const int dq = da - db;
@@ -254,15 +266,7 @@ bool BuildChain(const double* p, SturmChain* chain) {
     if (db == 0) {  // Division by a constant leaves no remainder.
       const double inverse = 1.0 / b[0][0];
       for (int j = 0; j <= dq; ++j) q[j] = a[0][j] * inverse;
-      chain->length = k;
-      chain->square_free = true;
-      chain->last = b[0][0];
-      chain->linear = linear;
-      for (int i = 1; i < k; ++i) {
-        chain->q0[i] = chain->quotient[i][0];
-        chain->q1[i] = chain->quotient[i][1];
-      }
-      return true;
+      return end_chain(k, true, b[0][0]);
     }
     // Long division a = q b + r, r in a[0..db-1]; all chains. b is zero above db, so the inner
     // loop may run to N: beyond db it subtracts nothing, at db it cancels the eliminated term.
@@ -324,17 +328,8 @@ bool BuildChain(const double* p, SturmChain* chain) {
                kNoiseFraction * Max(std::abs(r[i] - a[1][i]), std::abs(r[i] - a[2][i]));
       };
       while (dr >= 0 && noise(dr)) --dr;  // Leading noise is no degree.
-      if (dr < 0) {                       // Zero remainder: b is gcd(p, p') of positive degree.
-        chain->length = k;
-        chain->square_free = false;
-        chain->last = 1.0;
-        chain->linear = linear;
-        for (int i = 1; i < k; ++i) {
-          chain->q0[i] = chain->quotient[i][0];
-          chain->q1[i] = chain->quotient[i][1];
-        }
-        return true;
-      }
+      // Zero remainder: b is gcd(p, p') of positive degree.
+      if (dr < 0) return end_chain(k, false, 1.0);
     }
     double sigma = 0.0;
     for (int i = 0; i < N; ++i) sigma = Max(sigma, i <= dr ? std::abs(r[i]) : 0.0);
@@ -395,22 +390,12 @@ bool BuildChain(const double* p, SturmChain* chain) {
       double moves = 0.0;
       for (int i = 1; i <= db; ++i) moves += std::abs(b[0][i]);
       if (std::abs(b[0][0]) > 2.0 * moves) {
-        chain->length = k + 1;
-        chain->square_free = true;
-        chain->last = 1.0;
-        chain->linear = linear;
         chain->truncated = true;
         chain->upper_degree = db;
         chain->lower_degree = da;
-        for (int i = 0; i <= kMaxN; ++i) {
-          chain->upper[i] = i <= db ? b[0][i] : 0.0;
-          chain->lower[i] = i <= da ? a[0][i] : 0.0;
-        }
-        for (int i = 1; i <= k; ++i) {
-          chain->q0[i] = chain->quotient[i][0];
-          chain->q1[i] = chain->quotient[i][1];
-        }
-        return true;
+        for (int i = 0; i <= db; ++i) chain->upper[i] = b[0][i];
+        for (int i = 0; i <= da; ++i) chain->lower[i] = a[0][i];
+        return end_chain(k + 1, true, 1.0);
       }
     }
   }
@@ -472,12 +457,8 @@ void SquareFreePart(const SturmChain& chain, double x, double* f, double* df) {
   const int k = chain.length;
   double next = 1.0, next_d = 0.0;
   double v, d;
-  if (chain.truncated) {
-    HornerWithDerivative(chain.upper, chain.upper_degree, x, &next, &next_d);
-    HornerWithDerivative(chain.lower, chain.lower_degree, x, &v, &d);
-  } else {
-    HornerWithDerivative(chain.quotient[k], chain.quotient_degree[k], x, &v, &d);
-  }
+  // Only chains with a gcd of positive degree come here: never a truncated one (square-free).
+  HornerWithDerivative(chain.quotient[k], chain.quotient_degree[k], x, &v, &d);
   for (int i = k - 1; i >= 1; --i) {
     double qi, dqi;
     HornerWithDerivative(chain.quotient[i], chain.quotient_degree[i], x, &qi, &dqi);
