@@ -61,37 +61,29 @@ Turned Turn(const Sample& sample, const Yaw& yaw) {
   return {yaw, {TurnY(yaw, sample.P[0]), TurnY(yaw, sample.P[1])}, TurnY(yaw, sample.axis1)};
 }
 
-struct FocalTau {
-  double f, tau;
-};
-
-// Sec. 3.5: with k_j = y1_j / y2_j each point gives (f + tau a_j)^2 - k_j^2 (f + tau b_j)^2 = c_j,
-// two conics in (f, tau); eliminating the right-hand sides leaves one quadratic in t = tau / f.
-int SolveIdentity(const Vec2* x1, const Vec2* x2, FocalTau out[2]) {
-  double A[2], B[2], C[2], c[2];
+// Sec. 3.5 with the general path's three equations (camera 2's planes of both points, camera 1's
+// plane of point 0): with identity alignments every D_j is -2 s y2_j, Dw is -2 s y1_0 and every N
+// is even in s, so the sextic is 4 s^2 (alpha + beta s^2). s = 0 says nothing about the depths;
+// s^2 = -alpha / beta gives cos = (alpha + beta) / (beta - alpha), sin = +-2 sqrt(-alpha beta) /
+// |beta - alpha| (no division by beta), and the depths pick the sign.
+int IdentityYaws(const Vec2* x1, const Vec2* x2, const double* a, const double* b, Yaw yaws[2]) {
+  double d[2], e[2];  // N_j = d_j + e_j s^2, Nw = d_0 - e_0 s^2.
   for (int j = 0; j < 2; ++j) {
-    if (!(std::abs(x2[j].y()) > 1e-12)) return 0;
-    const double k2 = (x1[j].y() / x2[j].y()) * (x1[j].y() / x2[j].y());
-    const double a = x1[j].squaredNorm(), b = x2[j].squaredNorm();
-    A[j] = 1.0 - k2;
-    B[j] = a - k2 * b;
-    C[j] = a * a - k2 * b * b;
-    c[j] = k2 * x2[j].x() * x2[j].x() - x1[j].x() * x1[j].x();
+    d[j] = x2[j].x() * x1[j].y() - x2[j].y() * x1[j].x();
+    e[j] = x2[j].x() * x1[j].y() + x2[j].y() * x1[j].x();
   }
-  const double coeffs[3] = {c[1] * A[0] - c[0] * A[1], 2.0 * (c[1] * B[0] - c[0] * B[1]),
-                            c[1] * C[0] - c[0] * C[1]};
-  double t[2];
-  const int n = poly::SolveQuadratic(coeffs, t);
-  int count = 0;
-  for (int i = 0; i < n; ++i) {
-    const double q0 = A[0] + 2.0 * B[0] * t[i] + C[0] * t[i] * t[i];
-    const double q1 = A[1] + 2.0 * B[1] * t[i] + C[1] * t[i] * t[i];
-    const double f_squared = std::abs(q0) >= std::abs(q1) ? c[0] / q0 : c[1] / q1;
-    if (!(f_squared > 0) || !std::isfinite(f_squared)) continue;
-    const double f = std::sqrt(f_squared);
-    out[count++] = {f, t[i] * f};
-  }
-  return count;
+  const double y1 = x1[0].y(), y2_0 = x2[0].y(), y2_1 = x2[1].y();
+  const double line = (a[1] - a[0]) * y2_0 * y2_1;
+  const double alpha =
+      line * d[0] - y1 * ((a[1] - b[0]) * y2_1 * d[0] + (b[0] - a[0]) * y2_0 * d[1]);
+  const double beta =
+      -line * e[0] - y1 * ((a[1] - b[0]) * y2_1 * e[0] + (b[0] - a[0]) * y2_0 * e[1]);
+  const double product = -alpha * beta, width = beta - alpha;
+  if (!(product >= 0) || alpha == 0) return 0;  // Complex yaws, or only s = 0.
+  const double c = (alpha + beta) / width, s = 2.0 * std::sqrt(product) / std::abs(width);
+  yaws[0] = {c, s};
+  yaws[1] = {c, -s};
+  return s > 0 ? 2 : 1;
 }
 
 }  // namespace
@@ -172,18 +164,6 @@ PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const
     cayley::EmitModel(M, yaw, f * scale, f * scale, lambda, lambda, out);
   };
 
-  if (cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align)) {
-    FocalTau solutions[2];
-    const int n = SolveIdentity(x1, x2, solutions);
-    for (int i = 0; i < n; ++i) {
-      const double f = solutions[i].f, tau = solutions[i].tau;
-      const Vec3 r1(x1[0].x(), x1[0].y(), f + tau * a[0]);
-      const Vec3 r2(x2[0].x(), x2[0].y(), f + tau * b[0]);
-      emit(Turn(sample, cayley::YawBetween(r1, r2)), f, tau);
-    }
-    return out->size;
-  }
-
   // Camera 2's radial planes give z_j = -N_j / D_j (the third rows of r2 x M r1), and camera 1's
   // radial plane of point 1 gives w_1 = -Nw / Dw. With z_j = f + tau a_j and w = f + tau b, the
   // three depths satisfy (a2 - a1) w_1 = (a2 - b1) z_1 + (b1 - a1) z_2: times -Dw D1 D2, a sextic.
@@ -204,7 +184,9 @@ PLUMB_HOT_PATH int h2lf_gravity(const GravityPair& g, const Vec2 x1_px[2], const
     return out;
   };
   Yaw yaws[cayley::kMaxYaws];
-  const int count = cayley::CayleyYaws<6>(sample, build, yaws);
+  const bool identity = cayley::IsIdentity(g.R1_align) && cayley::IsIdentity(g.R2_align);
+  const int count =
+      identity ? IdentityYaws(x1, x2, a, b, yaws) : cayley::CayleyYaws<6>(sample, build, yaws);
   for (int i = 0; i < count; ++i) {
     // Roots with a ray behind camera 1 are rejected before anything else is built.
     const Turned t = Turn(sample, yaws[i]);

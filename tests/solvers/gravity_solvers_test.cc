@@ -68,6 +68,33 @@ TEST_P(GravitySolverTest, NoisyProblemsStayClose) {
   EXPECT_LT(s.median_rotation_deg, 1.0);
 }
 
+TEST_P(GravitySolverTest, LevelFastPathIsAsCloseAsTheGeneralPathUnderNoise) {
+  // Level cameras (a gimbal, a levelled tripod) have identity alignments and take the Sec. 3.5
+  // fast path; a 1e-6 degree tilt of both sends the same points and noise (the seed draws no
+  // angle) through the general path. Levelled views determine the focal poorly from a sample, so
+  // the fractions are low for both; the fast path must not do worse.
+  SyntheticPairOptions level;
+  level.pixel_noise_px = 1.0;
+  level.min_relative_yaw_deg = 10.0;
+  level.alignment = AlignmentKind::kMinimal;
+  level.roll1_deg = level.pitch1_deg = level.roll2_deg = level.pitch2_deg = 0.0;
+  SyntheticPairOptions tilted = level;
+  tilted.roll1_deg = tilted.pitch1_deg = tilted.roll2_deg = tilted.pitch2_deg = 1e-6;
+  const BatteryStats fast = RunBattery(GetParam(), level, 4000, 13);
+  const BatteryStats general = RunBattery(GetParam(), tilted, 4000, 13);
+  std::printf("%s level: %s\n%s tilted: %s\n", traits().name, fast.Summary().c_str(), traits().name,
+              general.Summary().c_str());
+  EXPECT_EQ(fast.problems, general.problems);
+  EXPECT_EQ(fast.nan_models, 0);
+  EXPECT_LE(fast.median_rotation_deg, 1.05 * general.median_rotation_deg);
+  if (traits().estimates_focal) {
+    EXPECT_GE(fast.focal_within_5pct, general.focal_within_5pct - 0.01);
+  }
+  if (traits().estimates_lambda) {
+    EXPECT_LE(fast.median_lambda_abs, 1.05 * general.median_lambda_abs);
+  }
+}
+
 // Cases where published gravity-solver code was seen to fail; each must be as exact as the rest.
 struct SpecialCase {
   std::string name;
