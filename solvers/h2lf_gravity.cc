@@ -62,22 +62,22 @@ Turned Turn(const Sample& sample, const Yaw& yaw) {
 }
 
 // Sec. 3.5 with the general path's three equations (camera 2's planes of both points, camera 1's
-// plane of point 0): with identity alignments every D_j is -2 s y2_j, Dw is -2 s y1_0 and every N
+// plane of point 1): with identity alignments every D_j is -2 s y2_j, Dw is -2 s y1_1 and every N
 // is even in s, so the sextic is 4 s^2 (alpha + beta s^2). s = 0 says nothing about the depths;
 // s^2 = -alpha / beta gives cos = (alpha + beta) / (beta - alpha), sin = +-2 sqrt(-alpha beta) /
 // |beta - alpha| (no division by beta), and the depths pick the sign.
 int IdentityYaws(const Vec2* x1, const Vec2* x2, const double* a, const double* b, Yaw yaws[2]) {
-  double d[2], e[2];  // N_j = d_j + e_j s^2, Nw = d_0 - e_0 s^2.
+  double d[2], e[2];  // N_j = d_j + e_j s^2 and Nw = d_1 - e_1 s^2, point j in d[j - 1].
   for (int j = 0; j < 2; ++j) {
     d[j] = x2[j].x() * x1[j].y() - x2[j].y() * x1[j].x();
     e[j] = x2[j].x() * x1[j].y() + x2[j].y() * x1[j].x();
   }
-  const double y1 = x1[0].y(), y2_0 = x2[0].y(), y2_1 = x2[1].y();
-  const double line = (a[1] - a[0]) * y2_0 * y2_1;
+  const double y1_1 = x1[0].y(), y2_1 = x2[0].y(), y2_2 = x2[1].y();
+  const double nw_factor = (a[1] - a[0]) * y2_1 * y2_2;  // (a2 - a1) D1 D2 / (4 s^2)
   const double alpha =
-      line * d[0] - y1 * ((a[1] - b[0]) * y2_1 * d[0] + (b[0] - a[0]) * y2_0 * d[1]);
+      nw_factor * d[0] - y1_1 * ((a[1] - b[0]) * y2_2 * d[0] + (b[0] - a[0]) * y2_1 * d[1]);
   const double beta =
-      -line * e[0] - y1 * ((a[1] - b[0]) * y2_1 * e[0] + (b[0] - a[0]) * y2_0 * e[1]);
+      -nw_factor * e[0] - y1_1 * ((a[1] - b[0]) * y2_2 * e[0] + (b[0] - a[0]) * y2_1 * e[1]);
   const double product = -alpha * beta, width = beta - alpha;
   if (!(product >= 0) || alpha == 0) return 0;  // Complex yaws, or only s = 0.
   const double c = (alpha + beta) / width, s = 2.0 * std::sqrt(product) / std::abs(width);
