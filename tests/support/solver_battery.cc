@@ -88,7 +88,11 @@ double ModelErrors::Worst() const { return std::max({rotation_deg, focal_relativ
 ModelErrors BestModelErrors(GravitySolver solver, const StitchModels& models,
                             const SyntheticPair& pair) {
   const SolverTraits traits = TraitsOf(solver);
+  // Without a model every estimated quantity is as wrong as the rotation, so that medians over
+  // problems do not count a missing model as an exact one.
   ModelErrors best;
+  if (traits.estimates_focal) best.focal_relative = best.rotation_deg;
+  if (traits.estimates_lambda) best.lambda_abs = best.rotation_deg;
   for (int i = 0; i < models.size; ++i) {
     const StitchModel& m = models[i];
     ModelErrors e;

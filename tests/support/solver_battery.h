@@ -34,7 +34,7 @@ struct ModelErrors {
   double lambda_abs = 0;      // Max over estimated lambdas.
   double Worst() const;       // Max of the three (rotation in degrees).
 };
-// Errors of the returned model closest to the truth (rotation_deg = 1e9 when none returned).
+// Errors of the returned model closest to the truth (every estimated error 1e9 when none returned).
 ModelErrors BestModelErrors(GravitySolver solver, const StitchModels& models,
                             const SyntheticPair& pair);
 
