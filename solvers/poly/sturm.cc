@@ -1,6 +1,7 @@
 #include "solvers/poly/sturm.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -478,7 +479,8 @@ void SquareFreePart(const SturmChain& chain, double x, double* f, double* df) {
 // Bisection point of (lo, hi), slightly off the middle: a dyadic midpoint of the power-of-two
 // root bound lands exactly on small integer or dyadic roots, where the rounded sign of p says
 // nothing about the side.
-inline double Split(double lo, double hi) { return lo + 0.5123456789 * (hi - lo); }
+constexpr double kSplitFraction = 0.5123456789;
+inline double Split(double lo, double hi) { return lo + kSplitFraction * (hi - lo); }
 
 // Ceiling of e / k for k > 0.
 inline int CeilDiv(int e, int k) { return e >= 0 ? (e + k - 1) / k : -((-e) / k); }
@@ -923,21 +925,32 @@ inline EndPoint Evaluate(const double* p, double x) {
   return {x, v, d, 2.0 * dd, scale};
 }
 
-// The root of p (degree N) in (lo.x, hi.x), where p is monotone and lo.f, hi.f differ in sign,
-// both ends critical points of p or the bound +-1. The start is the second-order Taylor estimate
-// from the end with the smaller |p| (at a critical point p' = 0, so the root is about
-// sqrt(-2 p / p'') away, where Newton would shoot out), then Halley, a step that leaves the
-// bracket replaced by bisection. Halley's step (cubic convergence; p'' comes in the same Horner
-// pass) takes the start, typically 1% of the interval off, to full precision in two evaluations:
-// two steps in a row tell the convergence constant (e' ~ K e^3, steps ~ errors), the error left
-// after a step a that followed a step b is about a^4 / b^3, and the iteration stops once that is
-// below `tolerance` relative to x, without evaluating p again. eps gives full precision; critical
-// points, which only have to tell the sign of p between roots and find p within rounding of zero at
-// a double root, need far less (kCriticalTolerance). The caller evaluates p at x between steps, so
-// that the evaluations of several roots can run side by side (see CriticalPointRoots).
+// The root of p (degree N) in (lo.x, hi.x), where lo.f, hi.f differ in sign: p monotone there,
+// both ends critical points of p or the bound +-1 (CriticalPointRoots), or the only root of the
+// interval by Descartes' rule (FewRoots). The start is the second-order Taylor estimate from the
+// end with the smaller |p| (at a critical point p' = 0, so the root is about sqrt(-2 p / p'')
+// away, where Newton would shoot out), then Halley, a step that leaves the bracket replaced by
+// bisection. Halley's step (cubic convergence; p'' comes in the same Horner pass) takes the start,
+// typically 1% of the interval off, to full precision in two evaluations: two steps in a row tell
+// the convergence constant (e' ~ K e^3, steps ~ errors), the error left after a step a that
+// followed a step b is about a^4 / b^3, and the iteration stops once that is below `tolerance`
+// relative to x, without evaluating p again. eps gives full precision; critical points, which only
+// have to tell the sign of p between roots and find p within rounding of zero at a double root,
+// need far less (kCriticalTolerance). Every solve also stops where |p| is within one rounding of
+// its terms (sum |p_i| |x|^i): x is then an exact root of p with its coefficients moved by at most
+// eps relative, and the sign of p, noise from there on, could only bisect the bracket down to
+// adjacent doubles. The caller evaluates p at x between steps, so that the evaluations of several
+// roots can run side by side (see CriticalPointRoots).
+//
+// Far from a cluster of roots (a close pair or a complex pair near the axis, outside the bracket),
+// p looks like c (x - z)^m there and Halley closes in only linearly, by (m - 1) / (m + 1) per step
+// (at least 1/3). Laguerre's step, exact on c (x - z)^N and cubic near a simple root like
+// Halley's, replaces it for the first step, after a bisection, and wherever a Halley step is more
+// than kCrawlRatio of the one before.
+constexpr double kCrawlRatio = 0.2;
 struct MonotoneRoot {
   double lo, hi, x;
-  double last = 0.0;  // The last Halley step's length, 0 after a bisection.
+  double last = 0.0;  // The last step's length, 0 before the first and after a bisection.
   bool lo_negative;
 
   MonotoneRoot() = default;
@@ -960,11 +973,19 @@ struct MonotoneRoot {
     if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
   }
 
-  // One step from p, p', p'' at x; true when x is the root.
-  bool Step(double f, double df, double ddf, double tolerance) {
-    if (f == 0.0) return true;
+  // One step from p, p', p'' and the rounding scale at x (Evaluate); true when x is the root.
+  template <int N>
+  bool Step(const EndPoint& at, double tolerance) {
+    const double f = at.f, df = at.df, ddf = at.ddf;
+    if (std::abs(f) <= kEps * at.scale) return true;
     NarrowBracket(f, lo_negative, x, &lo, &hi);
-    const double step = 2.0 * f * df / (2.0 * df * df - f * ddf);
+    double step = 2.0 * f * df / (2.0 * df * df - f * ddf);
+    if (last == 0.0 || std::abs(step) > kCrawlRatio * last) {
+      // Laguerre's N / (G + sqrt((N - 1) (N H - G^2))), G = p'/p, H = G^2 - p''/p, with numerator
+      // and denominator times p: no division by a small p.
+      const double disc = (N - 1) * ((N - 1) * df * df - N * f * ddf);
+      step = N * f / (df + std::copysign(std::sqrt(disc > 0.0 ? disc : 0.0), df));
+    }
     double xn = x - step;
     const double a = std::abs(step);
     bool done = false;
@@ -991,13 +1012,11 @@ template <int N>
 void SolveInRounds(const double* p, MonotoneRoot* solves, int* slot, int pending, double* roots,
                    double tolerance) {
   for (int it = 0; it < kMaxRefineIterations && pending > 0; ++it) {
-    double f[N], df[N], ddf[N];
-    for (int b = 0; b < pending; ++b) {
-      HornerWithTwoDerivatives<N>(p, solves[b].x, &f[b], &df[b], &ddf[b]);
-    }
+    EndPoint at[N];
+    for (int b = 0; b < pending; ++b) at[b] = Evaluate<N>(p, solves[b].x);
     int unfinished = 0;
     for (int b = 0; b < pending; ++b) {
-      if (solves[b].Step(f[b], df[b], ddf[b], tolerance)) {
+      if (solves[b].Step<N>(at[b], tolerance)) {
         roots[slot[b]] = solves[b].x;
       } else {
         solves[unfinished] = solves[b];
@@ -1078,19 +1097,39 @@ int CriticalPointRoots(const double* p, const OpenInterval* intervals, int count
   return found;
 }
 
-// Descartes' rule of signs on (lo, hi): the roots t > 0 of (1 + t)^N p((lo + hi t) / (1 + t)) are
-// those of p in (lo, hi), and the sign variations of its coefficients exceed their number by an
-// even count, so 0 variations mean no root and 1 exactly one. The substitution: p(x + lo), x
-// scaled by hi - lo, reversed, shifted by 1. -1 when rounding leaves a coefficient's sign in doubt:
-// the same steps on |p| and |lo| bound each coefficient's terms, and each passes through at most
-// 3 N + 1 roundings.
-constexpr double kDescartesUlps = 64.0;
+// Descartes' rule of signs in the Bernstein basis. The coefficients b_k of p on (lo, hi), p(x) =
+// sum_k b_k C(N, k) u^k (1 - u)^(N - k) with u = (x - lo) / (hi - lo), are those of (1 + t)^N
+// p((lo + hi t) / (1 + t)), whose roots t > 0 are those of p in (lo, hi), divided by C(N, k): their
+// sign variations exceed the number of roots there by an even count, so 0 variations mean no root
+// and 1 exactly one. b_0 = p(lo) and b_N = p(hi), and de Casteljau's steps split them into the
+// coefficients of two parts of the interval without going back to p. Each coefficient travels
+// beside a bound on the magnitude of its terms, in one two-lane vector (GCC and clang), one
+// operation for both.
+using Pair = double __attribute__((vector_size(16)));
 template <int N>
-int DescartesBound(const double* p, double lo, double hi) {
-  // Each coefficient beside its bound in one two-lane vector (GCC and clang), one operation both.
-  using Pair = double __attribute__((vector_size(16)));
-  const Pair shift = {lo, std::abs(lo)};
-  const double width = hi - lo;
+struct Piece {
+  double lo, hi;
+  int splits;      // Subdivisions since the coefficients were computed from p.
+  bool converted;  // b holds the coefficients.
+  Pair b[N + 1];
+};
+
+// The substitution: p(x + lo), x scaled by hi - lo, reversed, shifted by 1, each coefficient then
+// divided by its binomial; the same steps on |p| and |lo| bound each coefficient's terms. Each
+// passes through at most 3 N + 3 roundings.
+template <int N>
+void ToBernstein(const double* p, Piece<N>* piece) {
+  static constexpr auto kInverseBinomial = [] {
+    std::array<double, N + 1> inverse{};
+    double binomial = 1.0;
+    for (int k = 0; k <= N; ++k) {
+      inverse[k] = 1.0 / binomial;
+      binomial = binomial * (N - k) / (k + 1);
+    }
+    return inverse;
+  }();
+  const Pair shift = {piece->lo, std::abs(piece->lo)};
+  const double width = piece->hi - piece->lo;
   Pair a[N + 1];
   for (int i = 0; i <= N; ++i) a[i] = Pair{p[i], std::abs(p[i])};
   for (int i = 0; i < N; ++i) {
@@ -1105,13 +1144,56 @@ int DescartesBound(const double* p, double lo, double hi) {
   for (int i = 0; i < N; ++i) {
     for (int j = N - 1; j >= i; --j) r[j] += r[j + 1];
   }
+  for (int k = 0; k <= N; ++k) piece->b[k] = r[N - k] * kInverseBinomial[k];  // r_j = C b_(N-j).
+  piece->converted = true;
+}
+
+// The number of roots of p in the piece when Descartes' rule tells it (0 or 1), more, or -1 when
+// rounding leaves a coefficient's sign in doubt. Each subdivision adds at most 3 N roundings;
+// the allowance is twice the count.
+constexpr double kDescartesUlps = 64.0;
+template <int N>
+int DescartesBound(const Piece<N>& piece) {
+  const double tolerance = (kDescartesUlps + 6.0 * N * piece.splits) * kEps;
   bool certain = true;
-  int variations = 0;
+  unsigned negative = 0;
   for (int k = 0; k <= N; ++k) {
-    certain = certain && std::abs(r[k][0]) > kDescartesUlps * kEps * r[k][1];
-    if (k > 0) variations += (r[k][0] < 0.0) != (r[k - 1][0] < 0.0);
+    certain = certain & (std::abs(piece.b[k][0]) > tolerance * piece.b[k][1]);
+    negative |= static_cast<unsigned>(piece.b[k][0] < 0.0) << k;
   }
-  return certain ? variations : -1;
+  return certain ? std::popcount((negative ^ (negative >> 1)) & ((1u << N) - 1)) : -1;
+}
+
+// De Casteljau at middle = Split(lo, hi): the coefficients of (lo, middle) and (middle, hi), exact
+// but for the rounding of middle (a root that close to it would leave b_0 or b_N in doubt).
+// Convex combinations, so the bounds stay bounds. `left` or `right` may be `whole`.
+template <int N>
+void Subdivide(const Piece<N>& whole, Piece<N>* left, Piece<N>* right) {
+  const double middle = Split(whole.lo, whole.hi);
+  Piece<N> l{whole.lo, middle, whole.splits + 1, true, {}};
+  Piece<N> r{middle, whole.hi, whole.splits + 1, true, {}};
+  Pair level[N + 1];
+  for (int k = 0; k <= N; ++k) level[k] = whole.b[k];
+  l.b[0] = level[0];
+  r.b[N] = level[N];
+  for (int j = 1; j <= N; ++j) {
+    for (int k = 0; k <= N - j; ++k) level[k] += kSplitFraction * (level[k + 1] - level[k]);
+    l.b[j] = level[0];
+    r.b[N - j] = level[N - j];
+  }
+  *left = l;
+  *right = r;
+}
+
+// p, p' and p'' at the piece's ends from its coefficients: the start of a Halley solve.
+template <int N>
+void EndsOf(const Piece<N>& piece, EndPoint* lo, EndPoint* hi) {
+  const double inverse_width = 1.0 / (piece.hi - piece.lo);
+  const double d1 = N * inverse_width, d2 = (N - 1) * d1 * inverse_width;
+  const double b0 = piece.b[0][0], b1 = piece.b[1][0], b2 = piece.b[2][0];
+  const double c0 = piece.b[N][0], c1 = piece.b[N - 1][0], c2 = piece.b[N - 2][0];
+  *lo = {piece.lo, b0, d1 * (b1 - b0), d2 * (b2 - 2.0 * b1 + b0), 0.0};
+  *hi = {piece.hi, c0, d1 * (c0 - c1), d2 * (c0 - 2.0 * c1 + c2), 0.0};
 }
 
 // Splits of one interval before its roots are left to CriticalPointRoots.
@@ -1126,31 +1208,34 @@ constexpr int kMaxDescartesSplits = 4;
 // the estimate of the error left.
 template <int N>
 int FewRoots(const double* p, const OpenInterval* intervals, int count, double* roots) {
-  struct Piece {
-    double lo, hi;
-    int splits;
-  };
-  Piece stack[kMaxOpenIntervals + kMaxDescartesSplits + 1];
+  Piece<N> stack[kMaxOpenIntervals + kMaxDescartesSplits + 1];
   int top = 0;
-  for (int i = count - 1; i >= 0; --i) stack[top++] = {intervals[i].lo, intervals[i].hi, 0};
+  for (int i = count - 1; i >= 0; --i) {
+    stack[top].lo = intervals[i].lo;
+    stack[top].hi = intervals[i].hi;
+    stack[top].splits = 0;
+    stack[top++].converted = false;
+  }
   OpenInterval hard[kMaxOpenIntervals];  // Ascending: pieces leave the stack left to right.
   int hard_count = 0;
   MonotoneRoot solves[N];
   int slot[N];
   int pending = 0;
   while (top > 0) {
-    const Piece piece = stack[--top];
-    const int v = DescartesBound<N>(p, piece.lo, piece.hi);
+    Piece<N>& piece = stack[--top];
+    if (!piece.converted) ToBernstein<N>(p, &piece);
+    const int v = DescartesBound<N>(piece);
     if (v == 0) continue;
     if (v == 1) {
       if (pending == N) return CriticalPointRoots<N>(p, intervals, count, roots);
-      solves[pending] = MonotoneRoot(Evaluate<N>(p, piece.lo), Evaluate<N>(p, piece.hi));
+      EndPoint lo, hi;
+      EndsOf<N>(piece, &lo, &hi);
+      solves[pending] = MonotoneRoot(lo, hi);
       slot[pending] = pending;
       ++pending;
     } else if (piece.splits < kMaxDescartesSplits) {
-      const double middle = Split(piece.lo, piece.hi);
-      stack[top++] = {middle, piece.hi, piece.splits + 1};
-      stack[top++] = {piece.lo, middle, piece.splits + 1};
+      Subdivide<N>(piece, &stack[top + 1], &stack[top]);  // piece is stack[top]: right goes there.
+      top += 2;
     } else if (hard_count < kMaxOpenIntervals) {
       hard[hard_count++] = {piece.lo, piece.hi};
     } else {
