@@ -934,13 +934,15 @@ inline EndPoint Evaluate(const double* p, double x) {
 // typically 1% of the interval off, to full precision in two evaluations: two steps in a row tell
 // the convergence constant (e' ~ K e^3, steps ~ errors), the error left after a step a that
 // followed a step b is about a^4 / b^3, and the iteration stops once that is below `tolerance`
-// relative to x, without evaluating p again. eps gives full precision; critical points, which only
-// have to tell the sign of p between roots and find p within rounding of zero at a double root,
-// need far less (kCriticalTolerance). Every solve also stops where |p| is within one rounding of
-// its terms (sum |p_i| |x|^i): x is then an exact root of p with its coefficients moved by at most
-// eps relative, and the sign of p, noise from there on, could only bisect the bracket down to
-// adjacent doubles. The caller evaluates p at x between steps, so that the evaluations of several
-// roots can run side by side (see CriticalPointRoots).
+// relative to x, without evaluating p again, provided |p| fell with the steps (to at most 2 a / b
+// of its last value: near a critical point a step is small, Halley's twice the distance to it,
+// but |p| is not). eps gives full precision; critical points, which only have to tell the sign of
+// p between roots and find p within rounding of zero at a double root, need far less
+// (kCriticalTolerance). Every solve also stops where |p| is within one rounding of its terms (sum
+// |p_i| |x|^i): x is then an exact root of p with its coefficients moved by at most eps relative,
+// and the sign of p, noise from there on, could only bisect the bracket down to adjacent doubles.
+// The caller evaluates p at x between steps, so that the evaluations of several roots can run side
+// by side (see CriticalPointRoots).
 //
 // Far from a cluster of roots (a close pair or a complex pair near the axis, outside the bracket),
 // p looks like c (x - z)^m there and Halley closes in only linearly, by (m - 1) / (m + 1) per step
@@ -950,7 +952,8 @@ inline EndPoint Evaluate(const double* p, double x) {
 constexpr double kCrawlRatio = 0.2;
 struct MonotoneRoot {
   double lo, hi, x;
-  double last = 0.0;  // The last step's length, 0 before the first and after a bisection.
+  double last = 0.0;    // The last step's length, 0 before the first and after a bisection.
+  double last_f = 0.0;  // |p| where it was taken.
   bool lo_negative;
 
   MonotoneRoot() = default;
@@ -996,10 +999,12 @@ struct MonotoneRoot {
       done = !(xn > lo && xn < hi);  // The bracket is down to adjacent doubles.
       last = 0.0;
     } else {
-      done = a * a * a * a <= tolerance * std::abs(xn) * last * last * last;
+      done = a * a * a * a <= tolerance * std::abs(xn) * last * last * last &&
+             std::abs(f) * last <= 2.0 * a * last_f;
       last = a;
     }
     x = xn;
+    last_f = std::abs(f);
     return done;
   }
 };
@@ -1204,8 +1209,9 @@ constexpr int kMaxDescartesSplits = 4;
 // one (p differs in sign at its ends) gets a Halley solve; one with more, or in doubt, is split
 // (at most kMaxDescartesSplits times) and then left to CriticalPointRoots with the others like it.
 // Most calls thus need no critical points, and so neither their quartic. p need not be monotone on
-// an interval with one root, so the solve stops on a step at rounding level (tolerance 0), not on
-// the estimate of the error left.
+// an interval with one root, where a small step may come from a point near a critical point rather
+// than near the root: MonotoneRoot's stop on the estimate of the error left also asks |p| to have
+// fallen with the step there.
 template <int N>
 int FewRoots(const double* p, const OpenInterval* intervals, int count, double* roots) {
   Piece<N> stack[kMaxOpenIntervals + kMaxDescartesSplits + 1];
@@ -1243,7 +1249,7 @@ int FewRoots(const double* p, const OpenInterval* intervals, int count, double* 
     }
   }
   const int found = pending;
-  SolveInRounds<N>(p, solves, slot, pending, roots, 0.0);
+  SolveInRounds<N>(p, solves, slot, pending, roots, kEps);
   if (hard_count == 0) return found;
   // Each hard piece holds roots distinct from those found: together at most N.
   double rest[N];
