@@ -1190,7 +1190,8 @@ void Subdivide(const Piece<N>& whole, Piece<N>* left, Piece<N>* right) {
   *right = r;
 }
 
-// p, p' and p'' at the piece's ends from its coefficients: the start of a Halley solve.
+// p, p' and p'' at the piece's ends from its coefficients, all a solve's start reads (no rounding
+// scale: the solve's own evaluations supply it).
 template <int N>
 void EndsOf(const Piece<N>& piece, EndPoint* lo, EndPoint* hi) {
   const double inverse_width = 1.0 / (piece.hi - piece.lo);
