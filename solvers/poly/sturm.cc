@@ -936,13 +936,14 @@ inline EndPoint Evaluate(const double* p, double x) {
 // followed a step b is about a^4 / b^3, and the iteration stops once that is below `tolerance`
 // relative to x, without evaluating p again, provided |p| fell with the steps (to at most 2 a / b
 // of its last value: near a critical point a step is small, Halley's twice the distance to it,
-// but |p| is not). eps gives full precision; critical points, which only have to tell the sign of
-// p between roots and find p within rounding of zero at a double root, need far less
-// (kCriticalTolerance). Every solve also stops where |p| is within one rounding of its terms (sum
-// |p_i| |x|^i): x is then an exact root of p with its coefficients moved by at most eps relative,
-// and the sign of p, noise from there on, could only bisect the bracket down to adjacent doubles.
-// The caller evaluates p at x between steps, so that the evaluations of several roots can run side
-// by side (see CriticalPointRoots).
+// but |p| is not) and the step's own rounding, eps a, is below it too (a step onto a root far
+// smaller than x, a tiny root beside roots of order one, is as long as x). eps gives full
+// precision; critical points, which only have to tell the sign of p between roots and find p
+// within rounding of zero at a double root, need far less (kCriticalTolerance). Every solve also
+// stops where |p| is within one rounding of its terms (sum |p_i| |x|^i): x is then an exact root
+// of p with its coefficients moved by at most eps relative, and the sign of p, noise from there
+// on, could only bisect the bracket down to adjacent doubles. The caller evaluates p at x between
+// steps, so that the evaluations of several roots can run side by side (see CriticalPointRoots).
 //
 // Far from a cluster of roots (a close pair or a complex pair near the axis, outside the bracket),
 // p looks like c (x - z)^m there and Halley closes in only linearly, by (m - 1) / (m + 1) per step
@@ -1000,7 +1001,7 @@ struct MonotoneRoot {
       last = 0.0;
     } else {
       done = a * a * a * a <= tolerance * std::abs(xn) * last * last * last &&
-             std::abs(f) * last <= 2.0 * a * last_f;
+             std::abs(f) * last <= 2.0 * a * last_f && kEps * a <= tolerance * std::abs(xn);
       last = a;
     }
     x = xn;

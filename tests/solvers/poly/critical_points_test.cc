@@ -241,6 +241,33 @@ TEST(CriticalPointsPrecisionTest, RootsAloneInTheirIntervalsToFullPrecision) {
   }
 }
 
+// A tiny root beside roots of order one (a yaw near zero beside others): the last step onto it is
+// as long as the root is far from it, so that step's own rounding, relative to the step, must be
+// below the error the stop promises relative to the root. To full precision, on the whole line
+// and in intervals.
+TEST(CriticalPointsPrecisionTest, ATinyRootBesideRootsOfOrderOneToFullPrecision) {
+  const std::vector<std::vector<double>> others = {
+      {-3.0, -1.5, 0.5, 2.0, 3.5}, {-2.0, 0.75, 1.25, 5.0}, {-1.25, -0.625, 1.5, 2.5, 4.0}};
+  std::mt19937_64 rng(1100);
+  for (const std::vector<double>& roots : others) {
+    for (int trial = 0; trial < 40; ++trial) {
+      const double tiny = std::ldexp(rng() % 2 ? 1.0 : -1.0, -20 - static_cast<int>(rng() % 110));
+      std::vector<double> all = roots;
+      all.push_back(tiny);
+      const std::vector<double> c = Expand(all, {}, 1.0);
+      const std::vector<OpenInterval> near_zero = {{-0.25, 0.25}};
+      double found[kMaxCriticalPointDegree];
+      for (int in_interval = 0; in_interval < 2; ++in_interval) {
+        const int n = in_interval ? SolveIn(c, near_zero, found) : Solve(c, found);
+        double best = kInfinity;
+        for (int i = 0; i < n; ++i) best = std::min(best, std::abs(found[i] - tiny));
+        EXPECT_LE(best, 8.0 * 0x1p-52 * std::abs(tiny))
+            << "tiny root " << tiny << (in_interval ? " in (-0.25, 0.25)" : " on the whole line");
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Degrees, CriticalPointsTest, ::testing::Values(2, 3, 4, 5, 6));
 
 }  // namespace
