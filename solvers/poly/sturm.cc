@@ -1115,8 +1115,7 @@ using Pair = double __attribute__((vector_size(16)));
 template <int N>
 struct Piece {
   double lo, hi;
-  int splits;      // Subdivisions since the coefficients were computed from p.
-  bool converted;  // b holds the coefficients.
+  int splits;  // Subdivisions since the coefficients were computed from p.
   Pair b[N + 1];
 };
 
@@ -1124,7 +1123,7 @@ struct Piece {
 // divided by its binomial; the same steps on |p| and |lo| bound each coefficient's terms. Each
 // passes through at most 3 N + 3 roundings.
 template <int N>
-void ToBernstein(const double* p, Piece<N>* piece) {
+void ToBernstein(const double* p, double lo, double hi, Piece<N>* piece) {
   static constexpr auto kInverseBinomial = [] {
     std::array<double, N + 1> inverse{};
     double binomial = 1.0;
@@ -1134,8 +1133,11 @@ void ToBernstein(const double* p, Piece<N>* piece) {
     }
     return inverse;
   }();
-  const Pair shift = {piece->lo, std::abs(piece->lo)};
-  const double width = piece->hi - piece->lo;
+  piece->lo = lo;
+  piece->hi = hi;
+  piece->splits = 0;
+  const Pair shift = {lo, std::abs(lo)};
+  const double width = hi - lo;
   Pair a[N + 1];
   for (int i = 0; i <= N; ++i) a[i] = Pair{p[i], std::abs(p[i])};
   for (int i = 0; i < N; ++i) {
@@ -1151,7 +1153,6 @@ void ToBernstein(const double* p, Piece<N>* piece) {
     for (int j = N - 1; j >= i; --j) r[j] += r[j + 1];
   }
   for (int k = 0; k <= N; ++k) piece->b[k] = r[N - k] * kInverseBinomial[k];  // r_j = C b_(N-j).
-  piece->converted = true;
 }
 
 // The number of roots of p in the piece when Descartes' rule tells it (0 or 1), more, or -1 when
@@ -1176,8 +1177,8 @@ int DescartesBound(const Piece<N>& piece) {
 template <int N>
 void Subdivide(const Piece<N>& whole, Piece<N>* left, Piece<N>* right) {
   const double middle = Split(whole.lo, whole.hi);
-  Piece<N> l{whole.lo, middle, whole.splits + 1, true, {}};
-  Piece<N> r{middle, whole.hi, whole.splits + 1, true, {}};
+  Piece<N> l{whole.lo, middle, whole.splits + 1, {}};
+  Piece<N> r{middle, whole.hi, whole.splits + 1, {}};
   Pair level[N + 1];
   for (int k = 0; k <= N; ++k) level[k] = whole.b[k];
   l.b[0] = level[0];
@@ -1218,12 +1219,8 @@ template <int N>
 int FewRoots(const double* p, const OpenInterval* intervals, int count, double* roots) {
   Piece<N> stack[kMaxOpenIntervals + kMaxDescartesSplits + 1];
   int top = 0;
-  for (int i = count - 1; i >= 0; --i) {
-    stack[top].lo = intervals[i].lo;
-    stack[top].hi = intervals[i].hi;
-    stack[top].splits = 0;
-    stack[top++].converted = false;
-  }
+  for (int i = count - 1; i >= 0; --i)
+    ToBernstein<N>(p, intervals[i].lo, intervals[i].hi, &stack[top++]);
   OpenInterval hard[kMaxOpenIntervals];  // Ascending: pieces leave the stack left to right.
   int hard_count = 0;
   MonotoneRoot solves[N];
@@ -1231,7 +1228,6 @@ int FewRoots(const double* p, const OpenInterval* intervals, int count, double* 
   int pending = 0;
   while (top > 0) {
     Piece<N>& piece = stack[--top];
-    if (!piece.converted) ToBernstein<N>(p, &piece);
     const int v = DescartesBound<N>(piece);
     if (v == 0) continue;
     if (v == 1) {
