@@ -21,7 +21,8 @@
 namespace plumb::robust {
 
 PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraModel minimal_camera,
-                             bool use_gravity, const NeighbourGraph* graph, BaselineSolver baseline)
+                             bool use_gravity, const NeighbourGraph* graph, BaselineSolver baseline,
+                             FovRange minimal_fov)
     : data_(data),
       camera_(camera),
       minimal_camera_(minimal_camera),
@@ -35,6 +36,18 @@ PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraMod
   gravity_.focal2_px = data.known_focal2_px;
   gravity_.distortion_scale_px = data.scales.s1;
   gravity_.distortion_scale2_px = data.scales.s2;
+  const double scales[2] = {data.scales.s1, data.scales.s2};
+  constexpr double kHalfDegree = M_PI / 360.0;  // Half of one degree, in radians.
+  for (int k = 0; k < 2; ++k) {
+    min_focal_px_[k] = scales[k] / std::tan(kHalfDegree * minimal_fov.max_deg);
+    max_focal_px_[k] = scales[k] / std::tan(kHalfDegree * minimal_fov.min_deg);
+  }
+}
+
+bool PairEstimator::PlausibleFocals(const Model& model) const {
+  if (!HasUnknownFocal(camera_)) return true;
+  return model.f1 >= min_focal_px_[0] && model.f1 <= max_focal_px_[0] &&
+         model.f2 >= min_focal_px_[1] && model.f2 <= max_focal_px_[1];
 }
 
 PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
@@ -209,6 +222,7 @@ int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* mo
       model.lambda2 = s.lambda2;
     }
     ToCameraModel(&model);
+    if (!PlausibleFocals(model)) continue;
     model.yaw_rad = YawBetweenAlignments(gravity_.R1_align, gravity_.R2_align, model.R_2_from_1);
     model.UpdateHomographies();
     ++count;
@@ -248,14 +262,16 @@ int PairEstimator::Solve(const int* sample, Model* models, int capacity) const {
   int count = 0;
   for (int i = 0; i < solutions.size && count < capacity; ++i) {
     const StitchModel& s = solutions[i];
-    Model& model = models[count++];
+    Model& model = models[count];
     model.R_2_from_1 = s.R_2_from_1;
     model.yaw_rad = s.YawRadians();
     model.f1 = s.f1;
     model.f2 = s.f2;
     model.lambda1 = s.lambda1;
     model.lambda2 = s.lambda2;
+    if (!PlausibleFocals(model)) continue;
     model.UpdateHomographies();
+    ++count;
   }
   return count;
 }

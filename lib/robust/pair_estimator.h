@@ -37,6 +37,15 @@ enum class BaselineSolver {
   kH4,
 };
 
+// The fields of view across an image's longer side, 2 atan(S / f) [deg], that a minimal model's
+// focal may give where the focal is an unknown. A model outside them is dropped before it is
+// scored: level views admit a branch near parallel projection (focals of 1e6 S and more) that
+// keeps part of the matches.
+struct FovRange {
+  double min_deg = 0.5;
+  double max_deg = 170.0;
+};
+
 class PairEstimator {
  public:
   using Model = PairModel;
@@ -44,10 +53,11 @@ class PairEstimator {
   // data and graph must outlive the estimator; graph may be nullptr. The minimal solver follows
   // minimal_camera, the least squares follow camera (e.g. 1-point H1f(G) samples refined with a
   // distortion, as the paper's real-data experiments do with a non-minimal distortion fit).
-  // baseline picks the minimal solver when the non-gravity path runs.
+  // baseline picks the minimal solver when the non-gravity path runs; minimal_fov bounds the
+  // minimal models' focals when camera has them as unknowns.
   PairEstimator(const PairData& data, CameraModel camera, CameraModel minimal_camera,
                 bool use_gravity, const NeighbourGraph* graph,
-                BaselineSolver baseline = BaselineSolver::kByCamera);
+                BaselineSolver baseline = BaselineSolver::kByCamera, FovRange minimal_fov = {});
 
   int NumData() const { return static_cast<int>(data_.x1.size()); }
   int SampleSize() const;
@@ -77,6 +87,8 @@ class PairEstimator {
   // Projects a minimal model with more unknowns than camera_ onto it: a common focal or lambda
   // where camera_ shares them, no lambda where camera_ has none.
   void ToCameraModel(Model* model) const;
+  // Both focals within minimal_fov, or known.
+  bool PlausibleFocals(const Model& model) const;
   RefineProblem Problem(const int* indices, int count, bool free_rotation) const;
   bool LeastSquares(const int* indices, int count, bool free_rotation, Model* model) const;
 
@@ -86,6 +98,8 @@ class PairEstimator {
   bool use_gravity_;
   BaselineSolver baseline_;
   const NeighbourGraph* graph_;
+  // Focal bounds of each image from minimal_fov [px]; checked only for unknown focals.
+  double min_focal_px_[2], max_focal_px_[2];
   GravityPair gravity_;
   MatchColumns columns_;
 };

@@ -7,6 +7,9 @@ namespace plumb::robust {
 std::string PairOptions::Check() const {
   if (const std::string ransac_error = ransac.Check(); !ransac_error.empty()) return ransac_error;
   if (!(neighbourhood_radius_px > 0)) return "pair: neighbourhood_radius_px must be positive";
+  if (!(minimal_fov.min_deg > 0 && minimal_fov.min_deg < minimal_fov.max_deg &&
+        minimal_fov.max_deg < 180))
+    return "pair: minimal_fov must satisfy 0 < min_deg < max_deg < 180";
   if (!(min_inlier_spread_thresholds >= 0))
     return "pair: min_inlier_spread_thresholds must be >= 0";
   return "";
@@ -25,7 +28,7 @@ PairEstimator MakeEstimator(const PairData& data, const PairOptions& options,
           ? CameraModel::kFocal
           : options.camera;
   return PairEstimator(data, camera, options.minimal_camera.value_or(options.camera),
-                       options.use_gravity, graph, options.baseline);
+                       options.use_gravity, graph, options.baseline, options.minimal_fov);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ struct PairOptions {
   bool use_gravity = true;  // Gravity solvers when both images have gravity.
   // The non-gravity path's minimal solver (use_gravity false, or a pair without gravity).
   BaselineSolver baseline = BaselineSolver::kByCamera;
+  FovRange minimal_fov;  // Minimal models with an unknown focal outside it are dropped.
   RansacOptions ransac;
   double neighbourhood_radius_px = 20.0;  // GC-RANSAC's neighbourhood in (x1, x2) [px].
   // The inliers' spread about their centroid in image 1 must exceed this many thresholds; below

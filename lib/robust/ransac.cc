@@ -12,6 +12,9 @@ std::string RansacOptions::Check() const {
   if (spatial_coherence < 0) return "ransac: spatial_coherence must be >= 0";
   if (max_lo_rounds < 0 || polish_rounds < 0) return "ransac: rounds must be >= 0";
   if (lo_max_points < 8) return "ransac: lo_max_points must be at least 8";
+  if (!(lo_threshold_multiplier >= 1)) return "ransac: lo_threshold_multiplier must be >= 1";
+  if (lo_shrink_steps < 0) return "ransac: lo_shrink_steps must be >= 0";
+  if (!(lo_shrink_min_gain >= 0)) return "ransac: lo_shrink_min_gain must be >= 0";
   if (polish_max_points < 8) return "ransac: polish_max_points must be at least 8";
   return "";
 }

@@ -1,7 +1,8 @@
 // One robust-estimation loop for every model plumb fits: uniform or PROSAC sampling, MSAC
 // scoring with early bail-out, adaptive termination, GC-RANSAC-style local optimisation (spatial
-// coherence graph-cut labelling, then least squares in the model's own parameters) and a final
-// polish on all inliers (least squares on a subsample of them, then one step on all).
+// coherence graph-cut labelling, then least squares in the model's own parameters, then least
+// squares iterated at a threshold shrinking to the inlier threshold) and a final polish on all
+// inliers (least squares on a subsample of them, then one step on all).
 //
 // Estimator concept (see lib/robust/pair_estimator.h for the one plumb uses):
 //   using Model = ...;
@@ -45,7 +46,19 @@ struct RansacOptions {
   // Graph-cut + least-squares rounds per new best model. One: further rounds refit what the
   // polish's re-selection refits anyway (same models on the real pairs, 25 % less time).
   int max_lo_rounds = 1;
-  int lo_max_points = 256;      // Least squares inside LO uses at most this many inliers.
+  int lo_max_points = 256;  // Least squares inside LO uses at most this many inliers.
+  // Then least squares iterated from the best model, each on the inliers of the last fit at a
+  // threshold that shrinks from lo_threshold_multiplier times threshold_px to threshold_px in
+  // lo_shrink_steps fits (Lebeda, Matas and Chum, BMVC 2012). A minimal model can be well off in
+  // a poorly determined unknown (a focal from one point of a level view) and still keep a band
+  // of the matches; least squares on those alone stays in the band, the wider threshold lets
+  // the rest pull it out. Level captures, 501 real pairs: H1f(G) 494 -> 499 right models.
+  double lo_threshold_multiplier = 3.0;
+  int lo_shrink_steps = 4;  // 0: no iterated least squares.
+  // They run only when the matches within the widest threshold outnumber the inliers by more
+  // than this fraction: 3 in 4 LO runs on bench_pairwise's pairs do not (on its undistorted
+  // pairs those gain less than 3 % from the fits), which cost about 0.07 ms each.
+  double lo_shrink_min_gain = 0.05;
   int polish_rounds = 3;        // Final re-selection + least squares on all inliers.
   int polish_max_points = 256;  // The polish's least squares use at most this many inliers.
   std::uint64_t seed = 1;
@@ -160,6 +173,14 @@ inline void InlierIndices(const std::vector<double>& errors, double t2, std::vec
     if (errors[i] < t2) indices->push_back(i);
 }
 
+// The threshold multiplier of step `step` of local optimisation's iterated least squares: from
+// lo_threshold_multiplier down to 1 in equal decrements.
+inline double ShrinkingMultiplier(const RansacOptions& options, int step) {
+  if (options.lo_shrink_steps <= 1) return 1.0;
+  return options.lo_threshold_multiplier -
+         step * (options.lo_threshold_multiplier - 1.0) / (options.lo_shrink_steps - 1);
+}
+
 // Evenly spaced subset of at most max_points indices (deterministic).
 inline void Thin(std::vector<int>* indices, int max_points) {
   const int n = static_cast<int>(indices->size());
@@ -201,7 +222,7 @@ RansacResult<typename Estimator::Model> EstimateRobust(const Estimator& estimato
   // candidate being tried.
   std::vector<double> best_errors, candidate_errors;
   bool best_errors_valid = false;
-  std::vector<double> cost_in, cost_out;
+  std::vector<double> shrink_errors, cost_in, cost_out;
   std::vector<char> labels;
   GraphCutWorkspace workspace;
 
@@ -241,14 +262,41 @@ RansacResult<typename Estimator::Model> EstimateRobust(const Estimator& estimato
       } else {
         internal::InlierIndices(best_errors, t2, &indices);
       }
-      if (static_cast<int>(indices.size()) <= m) return;
+      if (static_cast<int>(indices.size()) <= m) break;
       internal::Thin(&indices, options.lo_max_points);
       Model candidate = best;
-      if (!estimator.Refine(indices.data(), static_cast<int>(indices.size()), &candidate)) return;
+      if (!estimator.Refine(indices.data(), static_cast<int>(indices.size()), &candidate)) break;
       const int inliers_before = best_inliers;
-      if (!try_candidate(candidate)) return;
+      if (!try_candidate(candidate)) break;
       // The consensus did not grow: another round would refit about the same points.
-      if (best_inliers == inliers_before) return;
+      if (best_inliers == inliers_before) break;
+    }
+    if (options.lo_shrink_steps == 0) return;
+    // Widening the threshold must gain a good many matches, or the first fit would refit about
+    // the points just fitted.
+    const double k0 = internal::ShrinkingMultiplier(options, 0);
+    int inliers = 0, wide = 0;
+    for (const double e2 : best_errors) {
+      inliers += e2 < t2;
+      wide += e2 < k0 * k0 * t2;
+    }
+    if (wide <= (1.0 + options.lo_shrink_min_gain) * inliers) return;
+    // Each fit is scored like any candidate; the path goes on from the last fit even when it did
+    // not beat the best, as the threshold still has to shrink.
+    Model current = best;
+    for (int step = 0; step < options.lo_shrink_steps; ++step) {
+      const double k = internal::ShrinkingMultiplier(options, step);
+      if (step == 0) {
+        internal::InlierIndices(best_errors, k * k * t2, &indices);
+      } else {
+        shrink_errors.resize(n);
+        estimator.SquaredErrors(current, 0, n, shrink_errors.data());
+        internal::InlierIndices(shrink_errors, k * k * t2, &indices);
+      }
+      if (static_cast<int>(indices.size()) <= m) return;
+      internal::Thin(&indices, options.lo_max_points);
+      if (!estimator.Refine(indices.data(), static_cast<int>(indices.size()), &current)) return;
+      try_candidate(current);
     }
   };
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "lib/robust/pair_geometry.h"
@@ -64,6 +65,48 @@ TEST(PairEstimatorTest, GravityPathIgnoresTheBaselineChoice) {
   EXPECT_TRUE(estimator.UsesGravity());
   EXPECT_STREQ(estimator.SolverName(), "h1_gravity");
   EXPECT_EQ(estimator.SampleSize(), 1);
+}
+
+// The field of view across the longer side that a model's focal gives in image 1 [deg].
+double FovDeg(const PairData& data, double focal_px) {
+  return 2.0 * std::atan(data.scales.s1 / focal_px) * 180.0 / M_PI;
+}
+
+// A minimal model with an unknown focal is kept only inside minimal_fov, on the gravity path
+// (H1f(G)) and the baseline one (H2f) alike; a known focal is never dropped.
+TEST(PairEstimatorTest, MinimalFocalsOutsideTheFieldOfViewRangeAreDropped) {
+  std::mt19937_64 rng(24);
+  SyntheticPairOptions exact = Scene(0.0, 0.0);
+  exact.gravity_noise_deg = 0.0;  // So that H1f(G) returns the true focal too.
+  const SyntheticPair pair = MakeSyntheticPair(exact, rng);
+  const PairData data = PairDataWithOutliers(pair, 0, rng);
+  const double fov_deg = FovDeg(data, pair.f1);
+  const FovRange around{fov_deg - 1.0, fov_deg + 1.0}, narrower{fov_deg + 1.0, fov_deg + 2.0};
+  const int sample[2] = {3, 120};
+  PairModel models[16];
+  for (const bool gravity : {true, false}) {
+    SCOPED_TRACE(gravity ? "gravity" : "baseline");
+    const auto true_focal_among = [&](const FovRange& range, int* count) {
+      const PairEstimator estimator(data, CameraModel::kFocal, CameraModel::kFocal, gravity,
+                                    nullptr, BaselineSolver::kByCamera, range);
+      *count = estimator.Solve(sample, models, 16);
+      bool found = false;
+      for (int i = 0; i < *count; ++i) {
+        EXPECT_GE(FovDeg(data, models[i].f1), range.min_deg);
+        EXPECT_LE(FovDeg(data, models[i].f1), range.max_deg);
+        found = found || std::abs(models[i].f1 - pair.f1) < 1e-6 * pair.f1;
+      }
+      return found;
+    };
+    int kept, left;
+    EXPECT_TRUE(true_focal_among(around, &kept));
+    EXPECT_FALSE(true_focal_among(narrower, &left));
+    EXPECT_LT(left, kept);
+  }
+  const PairEstimator known(data, CameraModel::kCalibrated, CameraModel::kCalibrated,
+                            /*use_gravity=*/true, nullptr, BaselineSolver::kByCamera, narrower);
+  ASSERT_EQ(known.Solve(sample, models, 16), 1);
+  EXPECT_EQ(models[0].f1, pair.f1);
 }
 
 // Forced H4 inside the robust loop at 50 % outliers: undistorted with a known focal (H4), with a

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <vector>
 
 namespace plumb::robust {
 namespace {
@@ -58,6 +59,95 @@ TEST(RansacTest, OptionsCheckNamesTheBadField) {
   o = RansacOptions{};
   o.threshold_px = 0;
   EXPECT_NE(o.Check().find("threshold"), std::string::npos);
+  o = RansacOptions{};
+  o.lo_threshold_multiplier = 0.5;
+  EXPECT_NE(o.Check().find("lo_threshold_multiplier"), std::string::npos);
+  o = RansacOptions{};
+  o.lo_shrink_steps = -1;
+  EXPECT_NE(o.Check().find("lo_shrink_steps"), std::string::npos);
+  o = RansacOptions{};
+  o.lo_shrink_min_gain = -0.1;
+  EXPECT_NE(o.Check().find("lo_shrink_min_gain"), std::string::npos);
+}
+
+TEST(RansacTest, IteratedLeastSquaresShrinkTheirThresholdToTheInlierThreshold) {
+  RansacOptions o;  // 3 thresholds down to 1 in four fits.
+  const double expected[] = {3.0, 7.0 / 3.0, 5.0 / 3.0, 1.0};
+  for (int step = 0; step < 4; ++step)
+    EXPECT_DOUBLE_EQ(internal::ShrinkingMultiplier(o, step), expected[step]);
+  o.lo_shrink_steps = 1;  // One fit: at the threshold itself.
+  EXPECT_EQ(internal::ShrinkingMultiplier(o, 0), 1.0);
+}
+
+// A location on the line: the model is one value, a sample of one datum gives it, least squares
+// give the mean. Records the number of data of each Refine call.
+struct LocationEstimator {
+  using Model = double;
+  std::vector<double> values;
+  mutable std::vector<int> refine_counts;
+
+  int NumData() const { return static_cast<int>(values.size()); }
+  int SampleSize() const { return 1; }
+  int Solve(const int* sample, Model* models, int /*capacity*/) const {
+    models[0] = values[sample[0]];
+    return 1;
+  }
+  void SquaredErrors(const Model& model, int begin, int count, double* errors) const {
+    for (int i = 0; i < count; ++i)
+      errors[i] = (values[begin + i] - model) * (values[begin + i] - model);
+  }
+  bool Refine(const int* indices, int count, Model* model) const {
+    refine_counts.push_back(count);
+    double sum = 0;
+    for (int i = 0; i < count; ++i) sum += values[indices[i]];
+    *model = sum / count;
+    return true;
+  }
+  bool Polish(const int* indices, int count, Model* model) const {
+    double sum = 0;
+    for (int i = 0; i < count; ++i) sum += values[indices[i]];
+    *model = sum / count;
+    return true;
+  }
+  bool PolishStep(const int* indices, int count, Model* model) const {
+    return Polish(indices, count, model);
+  }
+  const NeighbourGraph* Neighbours() const { return nullptr; }
+};
+
+// 100 data at 0 (first, so that PROSAC's first sample is one), then `near` data at `offset`.
+LocationEstimator Location(int near, double offset) {
+  LocationEstimator estimator;
+  estimator.values.assign(100, 0.0);
+  estimator.values.insert(estimator.values.end(), near, offset);
+  return estimator;
+}
+
+TEST(RansacTest, IteratedLeastSquaresRunWhenTheWiderThresholdHoldsManyMoreData) {
+  RansacOptions o;
+  o.threshold_px = 1.0;
+  // 30 data at 2 (within 3 thresholds): LO's fit on the 100 at 0, then four fits at 3, 7/3, 5/3
+  // and 1 threshold: the mean 60/130 = 0.46 keeps the data at 2 within 5/3 (1.54), not within 1.
+  LocationEstimator within = Location(30, 2.0);
+  RansacResult<double> result = EstimateRobust(within, o);
+  ASSERT_TRUE(result.success);
+  EXPECT_EQ(result.model, 0.0);  // No fit beat the location 0: the data at 2 cost it 30 t^2.
+  EXPECT_EQ(result.num_inliers, 100);
+  EXPECT_EQ(within.refine_counts, (std::vector<int>{100, 130, 130, 130, 100}));
+  // 30 data at 3.5 (beyond 3 thresholds) or 4 at 2 (4 % more, below lo_shrink_min_gain): LO's
+  // fit alone.
+  for (LocationEstimator few : {Location(30, 3.5), Location(4, 2.0)}) {
+    result = EstimateRobust(few, o);
+    ASSERT_TRUE(result.success);
+    EXPECT_EQ(few.refine_counts, (std::vector<int>{100}));
+  }
+  LocationEstimator six = Location(6, 2.0);  // 6 % more.
+  EstimateRobust(six, o);
+  EXPECT_EQ(six.refine_counts.size(), 5u);
+  o.lo_shrink_steps = 0;
+  within.refine_counts.clear();
+  EstimateRobust(within, o);
+  EXPECT_EQ(within.refine_counts, (std::vector<int>{100}));
 }
 
 }  // namespace

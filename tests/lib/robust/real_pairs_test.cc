@@ -128,5 +128,54 @@ TEST(RealPairsTest, WithoutGravityTheBaselinePathSucceeds) {
   }
 }
 
+// Exactly level views (a levelled tripod head, a drone gimbal at pitch 0): the gravity
+// alignments are the identity, and a focal from one or a few points is poorly determined. These
+// pairs each failed one of the two solvers before local optimisation iterated its least squares
+// at a shrinking threshold (H1f(G), models 60-220 % off keeping 5-15 % of the matches) or before
+// minimal models were held to a field of view (H3lambda12-f12(G), a branch near parallel
+// projection with focals of 1e6 S and more).
+TEST(RealPairsTest, LevelViewsRecoverTheFocalWithOneAndWithThreePointSamples) {
+  RealPairOptions options;
+  options.pitch_deg = options.roll_deg = options.gravity_noise_deg = 0.0;
+  const char* panoramas[] = {"pannellum_examplepano.jpg", "vrview_dolphins.jpg"};
+  const std::vector<RealPairSpec> specs[] = {
+      {{50, 50, 0.0, 1000043}, {60, 40, 0.0, 1000049}, {240, 40, 0.0, 1000175}},
+      {{90, 50, 0.0, 1000323},
+       {90, 60, 0.0, 1000324},
+       {110, 60, 0.0, 1000338},
+       {190, 60, 0.0, 1000394}}};
+  std::vector<RealPair> pairs;
+  for (int p = 0; p < 2; ++p) {
+    std::vector<RealPair> made;
+    std::string error;
+    ASSERT_TRUE(testing::MakeRealPairs(testing::EquirectPanorama(panoramas[p]), specs[p], options,
+                                       &made, &error))
+        << error;
+    for (RealPair& pair : made) pairs.push_back(std::move(pair));
+  }
+  for (const RealPair& pair : pairs) {
+    SCOPED_TRACE(pair.label);
+    ASSERT_LT((pair.data.R1_align - Mat3::Identity()).norm(), 1e-12);  // The level fast path.
+    ASSERT_LT((pair.data.R2_align - Mat3::Identity()).norm(), 1e-12);
+    for (const CameraModel camera : {CameraModel::kFocal, CameraModel::kVarying}) {
+      SCOPED_TRACE(CameraModelName(camera));
+      PairOptions estimate;
+      estimate.camera = camera;
+      estimate.ransac.seed = pair.spec.seed;  // As eval/pairs_table seeds it.
+      const PairGeometry g = EstimatePairGeometry(pair.data, estimate);
+      ASSERT_TRUE(g.success) << g.failure;
+      const PairErrors e = EvaluateModel(pair, g.model);
+      std::printf(
+          "%-40s %-8s inliers %4d of %4d | rotation %.3f deg focal %.3f %% transfer %.2f px\n",
+          pair.label.c_str(), CameraModelName(camera), g.num_inliers, pair.num_truth_inliers,
+          e.rotation_deg, 100 * e.focal_rel, e.transfer_px);
+      EXPECT_LT(e.transfer_px, 1.0);
+      EXPECT_LT(e.rotation_deg, 0.5);  // Four intrinsics (kVarying) leave it 0.2 - 0.3 degrees.
+      EXPECT_LT(e.focal_rel, 0.01);
+      EXPECT_GE(g.num_inliers, 0.9 * pair.num_truth_inliers);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace plumb::robust
