@@ -222,7 +222,7 @@ RansacResult<typename Estimator::Model> EstimateRobust(const Estimator& estimato
   // candidate being tried.
   std::vector<double> best_errors, candidate_errors;
   bool best_errors_valid = false;
-  std::vector<double> shrink_errors, cost_in, cost_out;
+  std::vector<double> cost_in, cost_out;
   std::vector<char> labels;
   GraphCutWorkspace workspace;
 
@@ -275,28 +275,21 @@ RansacResult<typename Estimator::Model> EstimateRobust(const Estimator& estimato
     // Widening the threshold must gain a good many matches, or the first fit would refit about
     // the points just fitted.
     const double k0 = internal::ShrinkingMultiplier(options, 0);
-    int inliers = 0, wide = 0;
-    for (const double e2 : best_errors) {
-      inliers += e2 < t2;
-      wide += e2 < k0 * k0 * t2;
-    }
-    if (wide <= (1.0 + options.lo_shrink_min_gain) * inliers) return;
+    int wide = 0;
+    for (const double e2 : best_errors) wide += e2 < k0 * k0 * t2;
+    if (wide <= (1.0 + options.lo_shrink_min_gain) * best_inliers) return;
     // Each fit is scored like any candidate; the path goes on from the last fit even when it did
-    // not beat the best, as the threshold still has to shrink.
+    // not beat the best, as the threshold still has to shrink. Scoring leaves the fit's errors in
+    // best_errors when it is kept, in candidate_errors when not.
     Model current = best;
+    const std::vector<double>* current_errors = &best_errors;
     for (int step = 0; step < options.lo_shrink_steps; ++step) {
       const double k = internal::ShrinkingMultiplier(options, step);
-      if (step == 0) {
-        internal::InlierIndices(best_errors, k * k * t2, &indices);
-      } else {
-        shrink_errors.resize(n);
-        estimator.SquaredErrors(current, 0, n, shrink_errors.data());
-        internal::InlierIndices(shrink_errors, k * k * t2, &indices);
-      }
+      internal::InlierIndices(*current_errors, k * k * t2, &indices);
       if (static_cast<int>(indices.size()) <= m) return;
       internal::Thin(&indices, options.lo_max_points);
       if (!estimator.Refine(indices.data(), static_cast<int>(indices.size()), &current)) return;
-      try_candidate(current);
+      current_errors = try_candidate(current) ? &best_errors : &candidate_errors;
     }
   };
 
