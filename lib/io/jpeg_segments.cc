@@ -41,10 +41,17 @@ bool NextMarker(const ReadBytes& read, uint64_t pos, uint8_t* marker, uint64_t* 
   }
 }
 
+// Start of frame markers: 0xC0 - 0xCF but DHT (0xC4), JPG (0xC8) and DAC (0xCC).
+bool StartsFrame(uint8_t marker) {
+  return marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+}
+
 // ForEachJpegHeaderSegment, which also passes to stray every run that libjpeg discards before a
-// marker, up to the first scan's SOS.
+// marker, up to the first scan's SOS. With through_scans, goes on past the scans where libjpeg
+// takes in the whole file when decompression starts: a progressive frame, or a first scan without
+// every component of the frame.
 bool WalkHeader(const ReadBytes& read, const std::function<bool(const JpegSegment&)>& visit,
-                const std::function<void(const JpegStrayBytes&)>& stray) {
+                const std::function<void(const JpegStrayBytes&)>& stray, bool through_scans) {
   std::string head;
   read(0, 2, &head);
   if (head.size() < 2 || static_cast<uint8_t>(head[0]) != 0xFF ||
@@ -53,14 +60,14 @@ bool WalkHeader(const ReadBytes& read, const std::function<bool(const JpegSegmen
   }
   uint64_t pos = 2, discarded = 0;
   JpegSegment segment;
+  bool multiple_scans = false;
+  int frame_components = 0;
   while (NextMarker(read, pos, &segment.marker, &segment.offset, &discarded)) {
     if (discarded > 0 && stray) stray({segment.marker, discarded, pos, segment.offset});
     pos = segment.offset + 2;
     if (StandsAlone(segment.marker)) continue;
-    if (segment.marker == kStartOfImage || segment.marker == kEndOfImage ||
-        segment.marker == kStartOfScan) {
-      break;
-    }
+    if (segment.marker == kStartOfImage || segment.marker == kEndOfImage) break;
+    if (segment.marker == kStartOfScan && !through_scans) break;
     read(pos, 2, &head);
     if (head.size() < 2) break;
     const uint64_t length =
@@ -69,6 +76,17 @@ bool WalkHeader(const ReadBytes& read, const std::function<bool(const JpegSegmen
     read(pos + 2, length - 2, &segment.payload);
     segment.truncated = segment.payload.size() < length - 2;
     if (!visit(segment) || segment.truncated) break;
+    const std::string& p = segment.payload;
+    if (StartsFrame(segment.marker) && p.size() >= 6) {
+      frame_components = static_cast<uint8_t>(p[5]);
+      const uint8_t type = segment.marker & 0x03;  // 2: progressive (SOF2, SOF6, SOF10, SOF14).
+      multiple_scans = type == 2;
+    }
+    if (segment.marker == kStartOfScan && !p.empty() &&
+        static_cast<uint8_t>(p[0]) < frame_components) {
+      multiple_scans = true;
+    }
+    if (segment.marker == kStartOfScan && !multiple_scans) break;
     pos += length;
   }
   return true;
@@ -84,20 +102,25 @@ ReadBytes FromBytes(const std::string& bytes) {
 
 bool ForEachJpegHeaderSegment(const ReadBytes& read,
                               const std::function<bool(const JpegSegment&)>& visit) {
-  return WalkHeader(read, visit, nullptr);
+  return WalkHeader(read, visit, nullptr, /*through_scans=*/false);
+}
+
+bool ForEachJpegSegmentLibjpegReads(const ReadBytes& read,
+                                    const std::function<bool(const JpegSegment&)>& visit) {
+  return WalkHeader(read, visit, nullptr, /*through_scans=*/true);
 }
 
 std::vector<JpegStrayBytes> FindJpegHeaderStrayBytes(const ReadBytes& read) {
   std::vector<JpegStrayBytes> found;
   WalkHeader(
       read, [](const JpegSegment&) { return true; },
-      [&found](const JpegStrayBytes& run) { found.push_back(run); });
+      [&found](const JpegStrayBytes& run) { found.push_back(run); }, /*through_scans=*/false);
   return found;
 }
 
 std::string FindUnterminatedJpegName(const ReadBytes& read) {
   std::string problem;
-  ForEachJpegHeaderSegment(read, [&problem](const JpegSegment& segment) {
+  ForEachJpegSegmentLibjpegReads(read, [&problem](const JpegSegment& segment) {
     const bool named = segment.marker == 0xE1 || segment.marker == 0xE2 || segment.marker == 0xED;
     if (named &&
         std::find(segment.payload.begin(), segment.payload.end(), '\0') == segment.payload.end()) {

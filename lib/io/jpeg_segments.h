@@ -27,6 +27,12 @@ ReadBytes FromBytes(const std::string& bytes);
 bool ForEachJpegHeaderSegment(const ReadBytes& read,
                               const std::function<bool(const JpegSegment&)>& visit);
 
+// The same, going on past the first scan where libjpeg takes in the whole file when decompression
+// starts (a progressive frame, or a first scan without every component), so that the segments
+// between and after the scans (SOS included) are visited too, up to EOI.
+bool ForEachJpegSegmentLibjpegReads(const ReadBytes& read,
+                                    const std::function<bool(const JpegSegment&)>& visit);
+
 // Bytes that belong to no segment, which libjpeg discards before a marker of the header (the first
 // scan's SOS included), warning "Corrupt JPEG data: N extraneous bytes before marker 0xXX" with
 // count N. They precede all pixel data, so the image decodes intact; but libjpeg reports only the
@@ -40,9 +46,10 @@ struct JpegStrayBytes {
 // Every such run in file order; empty for a clean header or a file that is no JPEG.
 std::vector<JpegStrayBytes> FindJpegHeaderStrayBytes(const ReadBytes& read);
 
-// Empty when every APP1, APP2 and APP13 payload holds its NUL-terminated name (Exif, XMP, ICC,
-// MPF and Photoshop segments all start with one); else which segment does not. OpenImageIO 2.4
-// compares those payloads with names by strcmp, which reads past a payload without a NUL.
+// Empty when every APP1, APP2 and APP13 payload libjpeg reads holds its NUL-terminated name (Exif,
+// XMP, ICC, MPF and Photoshop segments all start with one); else which segment does not.
+// OpenImageIO 2.4 compares those payloads with names by strcmp, which reads past a payload without
+// a NUL.
 std::string FindUnterminatedJpegName(const ReadBytes& read);
 
 }  // namespace plumb::io

@@ -150,6 +150,39 @@ TEST(JpegSegmentsTest, NamedSegmentsWithoutANulAreFound) {
             "its APP1 segment at byte 2 has no NUL-terminated name");
 }
 
+// A frame of three components (SOF marker given) and a first scan of scan_components, scan data
+// with a stuffed 0xFF and a restart marker, then an APP2 without a NUL and the end of the image.
+std::string UnterminatedApp2AfterTheFirstScan(uint8_t frame_marker, int scan_components) {
+  const std::string frame =
+      Segment(frame_marker, std::string("\x08\0\x10\0\x10\x03", 6) +
+                                std::string("\x01\x11\0\x02\x11\0\x03\x11\0", 9));
+  std::string scan(1, static_cast<char>(scan_components));
+  for (int c = 1; c <= scan_components; ++c) scan += std::string{static_cast<char>(c), '\0'};
+  scan += std::string("\0\x3F\0", 3);
+  const std::string data("\x12\xFF\x00\x34\xFF\xD0\x56", 7);
+  return kSoi + frame + Segment(0xDA, scan) + data + Segment(0xE2, "ICC_PRO") + "\xFF\xD9";
+}
+
+// libjpeg takes in the whole file when decompression starts if there are several scans, and
+// OpenImageIO then compares the names of the APP2 segments it met between and after them.
+TEST(JpegSegmentsTest, NamedSegmentsAfterTheFirstScanCountWhereLibjpegReadsThem) {
+  const std::string problem = "its APP2 segment at byte 42 has no NUL-terminated name";
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(UnterminatedApp2AfterTheFirstScan(0xC2, 3))),
+            problem);  // Progressive.
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(UnterminatedApp2AfterTheFirstScan(0xC0, 1))),
+            "its APP2 segment at byte 38 has no NUL-terminated name");  // One component a scan.
+  // One interleaved baseline scan: libjpeg stops at it, and so does the header walk.
+  const std::string single = UnterminatedApp2AfterTheFirstScan(0xC0, 3);
+  EXPECT_EQ(FindUnterminatedJpegName(FromBytes(single)), "");
+  std::vector<uint8_t> markers;
+  ForEachJpegSegmentLibjpegReads(FromBytes(UnterminatedApp2AfterTheFirstScan(0xC2, 3)),
+                                 [&markers](const JpegSegment& s) {
+                                   markers.push_back(s.marker);
+                                   return true;
+                                 });
+  EXPECT_EQ(markers, (std::vector<uint8_t>{0xC2, 0xDA, 0xE2}));
+}
+
 // No real photo is refused: every JPEG sample of ../shared/data/metadata passes.
 TEST(JpegSegmentsTest, RealCameraFilesHaveTheirNamesTerminated) {
   const fs::path root = "../shared/data/metadata";
