@@ -1,5 +1,6 @@
-// The marker segments of a JPEG file's header, from SOI up to the first scan, found as libjpeg
-// finds them: after each segment, bytes up to the next marker are skipped.
+// The marker segments of a JPEG file's header, from SOI up to the first scan (or, where libjpeg
+// reads the whole file, up to EOI), found as libjpeg finds them: after each segment, bytes up to
+// the next marker are skipped.
 #pragma once
 
 #include <cstdint>
