@@ -98,10 +98,7 @@ struct LocationEstimator {
   }
   bool Refine(const int* indices, int count, Model* model) const {
     refine_counts.push_back(count);
-    double sum = 0;
-    for (int i = 0; i < count; ++i) sum += values[indices[i]];
-    *model = sum / count;
-    return true;
+    return Polish(indices, count, model);
   }
   bool Polish(const int* indices, int count, Model* model) const {
     double sum = 0;
