@@ -50,6 +50,10 @@ bool PairEstimator::PlausibleFocals(const Model& model) const {
          model.f2 >= min_focal_px_[1] && model.f2 <= max_focal_px_[1];
 }
 
+bool PairEstimator::PlausibleDistortion(const Model& model) {
+  return std::abs(model.lambda1) < 1 && std::abs(model.lambda2) < 1;
+}
+
 PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
   if (baseline_ == BaselineSolver::kH4) return Baseline::kH4;
   switch (minimal_camera_) {
@@ -222,7 +226,7 @@ int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* mo
       model.lambda2 = s.lambda2;
     }
     ToCameraModel(&model);
-    if (!PlausibleFocals(model)) continue;
+    if (!PlausibleFocals(model) || !PlausibleDistortion(model)) continue;
     model.yaw_rad = YawBetweenAlignments(gravity_.R1_align, gravity_.R2_align, model.R_2_from_1);
     model.UpdateHomographies();
     ++count;
@@ -269,7 +273,7 @@ int PairEstimator::Solve(const int* sample, Model* models, int capacity) const {
     model.f2 = s.f2;
     model.lambda1 = s.lambda1;
     model.lambda2 = s.lambda2;
-    if (!PlausibleFocals(model)) continue;
+    if (!PlausibleFocals(model) || !PlausibleDistortion(model)) continue;
     model.UpdateHomographies();
     ++count;
   }

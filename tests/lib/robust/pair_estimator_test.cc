@@ -109,6 +109,35 @@ TEST(PairEstimatorTest, MinimalFocalsOutsideTheFieldOfViewRangeAreDropped) {
   EXPECT_EQ(models[0].f1, pair.f1);
 }
 
+// A minimal model whose lambda folds the image (|lambda| >= 1, PlausibleDistortion) is dropped on
+// the gravity path (H1lambda(G)) and the baseline one (H5lambda) alike: exact samples of a camera
+// just inside the bound give its lambda, of one just outside none at all.
+TEST(PairEstimatorTest, MinimalDistortionsThatFoldTheImageAreDropped) {
+  for (const double lambda : {-0.95, -1.05}) {
+    SCOPED_TRACE(lambda);
+    std::mt19937_64 rng(25);
+    SyntheticPairOptions exact = Scene(0.0, lambda);
+    exact.gravity_noise_deg = 0.0;  // So that H1lambda(G) returns the true lambda too.
+    const SyntheticPair pair = MakeSyntheticPair(exact, rng);
+    const PairData data = PairDataWithOutliers(pair, 0, rng);
+    const int sample[5] = {3, 40, 80, 120, 160};
+    PairModel models[16];
+    for (const bool gravity : {true, false}) {
+      SCOPED_TRACE(gravity ? "gravity" : "baseline");
+      const PairEstimator estimator(data, CameraModel::kDistortion, CameraModel::kDistortion,
+                                    gravity, nullptr);
+      const int count = estimator.Solve(sample, models, 16);
+      bool found = false;
+      for (int i = 0; i < count; ++i) {
+        EXPECT_LT(std::abs(models[i].lambda1), 1.0);
+        EXPECT_LT(std::abs(models[i].lambda2), 1.0);
+        found = found || std::abs(models[i].lambda1 - lambda) < 1e-6;
+      }
+      EXPECT_EQ(found, lambda > -1.0);
+    }
+  }
+}
+
 // Forced H4 inside the robust loop at 50 % outliers: undistorted with a known focal (H4), with a
 // distortion fitted by the least squares (H4 + lambda LS, the driver's distorted case) and with an
 // unknown focal extracted from H. The distortion is mild: a 4-point homography of distorted points

@@ -128,6 +128,23 @@ TEST(RealPairsTest, WithoutGravityTheBaselinePathSucceeds) {
   }
 }
 
+// The pairs of specs[0] cut from pannellum_examplepano.jpg and of specs[1] from
+// vrview_dolphins.jpg; empty, with *error set, when one cannot be made.
+std::vector<RealPair> PannellumAndDolphinPairs(const std::vector<RealPairSpec> (&specs)[2],
+                                               const RealPairOptions& options, std::string* error) {
+  const char* panoramas[] = {"pannellum_examplepano.jpg", "vrview_dolphins.jpg"};
+  std::vector<RealPair> pairs;
+  for (int p = 0; p < 2; ++p) {
+    std::vector<RealPair> made;
+    if (!testing::MakeRealPairs(testing::EquirectPanorama(panoramas[p]), specs[p], options, &made,
+                                error)) {
+      return {};
+    }
+    for (RealPair& pair : made) pairs.push_back(std::move(pair));
+  }
+  return pairs;
+}
+
 // Exactly level views (a levelled tripod head, a drone gimbal at pitch 0): the gravity
 // alignments are the identity, and a focal from one or a few points is poorly determined. These
 // pairs each failed one of the two solvers before local optimisation iterated its least squares
@@ -137,22 +154,15 @@ TEST(RealPairsTest, WithoutGravityTheBaselinePathSucceeds) {
 TEST(RealPairsTest, LevelViewsRecoverTheFocalWithOneAndWithThreePointSamples) {
   RealPairOptions options;
   options.pitch_deg = options.roll_deg = options.gravity_noise_deg = 0.0;
-  const char* panoramas[] = {"pannellum_examplepano.jpg", "vrview_dolphins.jpg"};
   const std::vector<RealPairSpec> specs[] = {
       {{50, 50, 0.0, 1000043}, {60, 40, 0.0, 1000049}, {240, 40, 0.0, 1000175}},
       {{90, 50, 0.0, 1000323},
        {90, 60, 0.0, 1000324},
        {110, 60, 0.0, 1000338},
        {190, 60, 0.0, 1000394}}};
-  std::vector<RealPair> pairs;
-  for (int p = 0; p < 2; ++p) {
-    std::vector<RealPair> made;
-    std::string error;
-    ASSERT_TRUE(testing::MakeRealPairs(testing::EquirectPanorama(panoramas[p]), specs[p], options,
-                                       &made, &error))
-        << error;
-    for (RealPair& pair : made) pairs.push_back(std::move(pair));
-  }
+  std::string error;
+  const std::vector<RealPair> pairs = PannellumAndDolphinPairs(specs, options, &error);
+  ASSERT_FALSE(pairs.empty()) << error;
   for (const RealPair& pair : pairs) {
     SCOPED_TRACE(pair.label);
     ASSERT_LT((pair.data.R1_align - Mat3::Identity()).norm(), 1e-12);  // The level fast path.
@@ -174,6 +184,42 @@ TEST(RealPairsTest, LevelViewsRecoverTheFocalWithOneAndWithThreePointSamples) {
       EXPECT_LT(e.focal_rel, 0.01);
       EXPECT_GE(g.num_inliers, 0.9 * pair.num_truth_inliers);
     }
+  }
+}
+
+// Views levelled to within half a degree (a tripod head) with lambda = -0.2 and the focal known:
+// H1lambda(G) takes lambda from one point, which such a pair's overlap leaves poorly determined.
+// Some of its models, with lambdas 1.2 to 3.3 from the true one that fold the image, kept 1-5 %
+// of the matches and won. Each of these pairs failed (eval/pairs_table, 504 near-level pairs: 7
+// failures) before minimal models were held to |lambda| < 1 (PlausibleDistortion).
+TEST(RealPairsTest, NearlyLevelViewsRecoverTheDistortionFromOnePointSamples) {
+  RealPairOptions options;
+  options.pitch_deg = options.roll_deg = 0.5;
+  const std::vector<RealPairSpec> specs[] = {
+      {{160, 60, kDistortedLambda, 1000121}, {230, 70, kDistortedLambda, 1000171}},
+      {{80, 60, kDistortedLambda, 1000317},
+       {100, 60, kDistortedLambda, 1000331},
+       {110, 40, kDistortedLambda, 1000336},
+       {160, 60, kDistortedLambda, 1000373}}};
+  std::string error;
+  const std::vector<RealPair> pairs = PannellumAndDolphinPairs(specs, options, &error);
+  ASSERT_FALSE(pairs.empty()) << error;
+  for (const RealPair& pair : pairs) {
+    SCOPED_TRACE(pair.label);
+    PairOptions estimate;
+    estimate.camera = CameraModel::kDistortion;
+    estimate.ransac.seed = pair.spec.seed;  // As eval/pairs_table seeds it.
+    const PairGeometry g = EstimatePairGeometry(pair.data, estimate);
+    ASSERT_TRUE(g.success) << g.failure;
+    EXPECT_EQ(g.solver, "h1l_gravity");
+    const PairErrors e = EvaluateModel(pair, g.model);
+    std::printf("%-40s inliers %4d of %4d | rotation %.3f deg lambda %.4f transfer %.2f px\n",
+                pair.label.c_str(), g.num_inliers, pair.num_truth_inliers, e.rotation_deg,
+                e.lambda_abs, e.transfer_px);
+    EXPECT_LT(e.transfer_px, 1.0);
+    EXPECT_LT(e.rotation_deg, 0.2);
+    EXPECT_LT(e.lambda_abs, 0.03);
+    EXPECT_GE(g.num_inliers, 0.9 * pair.num_truth_inliers);
   }
 }
 
