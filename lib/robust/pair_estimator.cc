@@ -44,14 +44,11 @@ PairEstimator::PairEstimator(const PairData& data, CameraModel camera, CameraMod
   }
 }
 
-bool PairEstimator::PlausibleFocals(const Model& model) const {
+bool PairEstimator::PlausibleIntrinsics(const Model& model) const {
+  if (!(std::abs(model.lambda1) < 1 && std::abs(model.lambda2) < 1)) return false;
   if (!HasUnknownFocal(camera_)) return true;
   return model.f1 >= min_focal_px_[0] && model.f1 <= max_focal_px_[0] &&
          model.f2 >= min_focal_px_[1] && model.f2 <= max_focal_px_[1];
-}
-
-bool PairEstimator::PlausibleDistortion(const Model& model) {
-  return std::abs(model.lambda1) < 1 && std::abs(model.lambda2) < 1;
 }
 
 PairEstimator::Baseline PairEstimator::NonGravitySolver() const {
@@ -226,7 +223,7 @@ int PairEstimator::SolveWithoutGravity(const Vec2* x1, const Vec2* x2, Model* mo
       model.lambda2 = s.lambda2;
     }
     ToCameraModel(&model);
-    if (!PlausibleFocals(model) || !PlausibleDistortion(model)) continue;
+    if (!PlausibleIntrinsics(model)) continue;
     model.yaw_rad = YawBetweenAlignments(gravity_.R1_align, gravity_.R2_align, model.R_2_from_1);
     model.UpdateHomographies();
     ++count;
@@ -273,7 +270,7 @@ int PairEstimator::Solve(const int* sample, Model* models, int capacity) const {
     model.f2 = s.f2;
     model.lambda1 = s.lambda1;
     model.lambda2 = s.lambda2;
-    if (!PlausibleFocals(model) || !PlausibleDistortion(model)) continue;
+    if (!PlausibleIntrinsics(model)) continue;
     model.UpdateHomographies();
     ++count;
   }

@@ -87,13 +87,12 @@ class PairEstimator {
   // Projects a minimal model with more unknowns than camera_ onto it: a common focal or lambda
   // where camera_ shares them, no lambda where camera_ has none.
   void ToCameraModel(Model* model) const;
-  // Both focals within minimal_fov, or known.
-  bool PlausibleFocals(const Model& model) const;
-  // Both lambdas in (-1, 1): the division model's undistorted radius r / (1 + lambda r^2) then
-  // grows without a pole out to r = 1, half the longer side from the centre in the CONVENTIONS
-  // scale (lambda = -1 puts that radius 90 degrees off the axis). Beyond, the model folds the
-  // image; one point of a level view can give such a lambda and keep a few percent of the matches.
-  static bool PlausibleDistortion(const Model& model);
+  // Both focals within minimal_fov, or known, and both lambdas in (-1, 1): the division model's
+  // undistorted radius r / (1 + lambda r^2) then grows without a pole out to r = 1, half the
+  // longer side from the centre in the CONVENTIONS scale (lambda = -1 puts that radius 90 degrees
+  // off the axis). Beyond, the model folds the image; one point of a level view can give such a
+  // lambda and keep a few percent of the matches.
+  bool PlausibleIntrinsics(const Model& model) const;
   RefineProblem Problem(const int* indices, int count, bool free_rotation) const;
   bool LeastSquares(const int* indices, int count, bool free_rotation, Model* model) const;
 

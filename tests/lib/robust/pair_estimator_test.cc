@@ -109,7 +109,7 @@ TEST(PairEstimatorTest, MinimalFocalsOutsideTheFieldOfViewRangeAreDropped) {
   EXPECT_EQ(models[0].f1, pair.f1);
 }
 
-// A minimal model whose lambda folds the image (|lambda| >= 1, PlausibleDistortion) is dropped on
+// A minimal model whose lambda folds the image (|lambda| >= 1, PlausibleIntrinsics) is dropped on
 // the gravity path (H1lambda(G)) and the baseline one (H5lambda) alike: exact samples of a camera
 // just inside the bound give its lambda, of one just outside none at all.
 TEST(PairEstimatorTest, MinimalDistortionsThatFoldTheImageAreDropped) {

@@ -191,7 +191,7 @@ TEST(RealPairsTest, LevelViewsRecoverTheFocalWithOneAndWithThreePointSamples) {
 // H1lambda(G) takes lambda from one point, which such a pair's overlap leaves poorly determined.
 // Some of its models, with lambdas 1.2 to 3.3 from the true one that fold the image, kept 1-5 %
 // of the matches and won. Each of these pairs failed (eval/pairs_table, 504 near-level pairs: 7
-// failures) before minimal models were held to |lambda| < 1 (PlausibleDistortion).
+// failures) before minimal models were held to |lambda| < 1 (PlausibleIntrinsics).
 TEST(RealPairsTest, NearlyLevelViewsRecoverTheDistortionFromOnePointSamples) {
   RealPairOptions options;
   options.pitch_deg = options.roll_deg = 0.5;
